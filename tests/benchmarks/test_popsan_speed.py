@@ -14,18 +14,27 @@ HalfCheetah's 17 observations and 6 actions; PopSAN is ``PopSanActor(17, 6)`` (1
 dimension, 256-256 LIF, T = 5). Each ratio is the best of many interleaved blocks of both
 sides, so that noise from other processes on a shared machine cancels; it is recorded in
 ``extra_info`` and asserted when benchmarks run (``pytest tests/benchmarks --benchmark-only``).
-The two benchmarks of each group show the two sides in pytest-benchmark's table.
+The benchmarks of each group show the sides in pytest-benchmark's table.
+
+The TD3 benchmark also trains a third actor, :class:`_DenseTwin`: PopSAN's matrix products and
+nothing else (no encoder, neurons or decoder). Its ratio to the MLP, ``dense_twin_ratio`` in
+``extra_info``, is (up to the twin's own ReLUs) the most a time-batched PopSAN actor can reach
+in the same TD3 loop: the products are exact dense float32 ones, as bit-for-bit time batching
+requires. PopSAN's ratio to it, ``popsan_over_twin``, says how close the spiking parts come to
+costing nothing.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from itertools import pairwise
 
 import gymnasium as gym
 import pytest
 import torch
 from snn_bench.agents import DnnTD3Policy, PopSanActor, PopSanTD3Policy
+from snn_bench.agents.policies import SpikingTD3Actor
 from stable_baselines3 import TD3
 from torch import nn
 
@@ -131,8 +140,43 @@ def test_popsan_forward_backward_batch256(benchmark, batch256):
     _time_ratio(benchmark, batch256.mlp_backward, batch256.popsan_backward, 5, BACKWARD_TARGET)
 
 
+class _DenseTwin(nn.Module):
+    """PopSAN's matrix products alone: the observation repeated ``pop`` times per dimension
+    and ``T`` times (``[T * batch, obs_dim * pop]``, time-major), the same ``nn.Linear``
+    layers as :class:`PopSanActor` with ReLU between them, then ``tanh`` of each action's
+    first population output. Same arithmetic in the layers and the same parameter count in
+    them (Adam, target updates), none of the spiking work."""
+
+    def __init__(
+        self, obs_dim: int, act_dim: int, hidden: list[int], pop: int = 10, steps: int = 5
+    ):
+        super().__init__()
+        self.pop, self.steps, self.act_dim = pop, steps, act_dim
+        sizes = [obs_dim * pop, *hidden, act_dim * pop]
+        self.layers = nn.ModuleList(nn.Linear(a, b) for a, b in pairwise(sizes))
+
+    def forward(self, obs: torch.Tensor) -> torch.Tensor:
+        x = obs.repeat_interleave(self.pop, dim=1).repeat(self.steps, 1)
+        for i, layer in enumerate(self.layers):
+            x = layer(x) if i == 0 else layer(torch.relu(x))
+        return torch.tanh(x[: len(obs)].view(-1, self.act_dim, self.pop)[..., 0])
+
+
+class _DenseTwinTD3Policy(DnnTD3Policy):
+    """SB3 TD3 policy whose actor is :class:`_DenseTwin` (SB3's critic, as the others)."""
+
+    def make_actor(self, features_extractor: nn.Module | None = None) -> SpikingTD3Actor:
+        kwargs = self._update_features_extractor(self.actor_kwargs, features_extractor)
+        net_kwargs = dict(
+            obs_dim=kwargs["features_dim"],
+            act_dim=self.action_space.shape[0],
+            hidden=kwargs["net_arch"],
+        )
+        return SpikingTD3Actor.from_actor_kwargs(kwargs, _DenseTwin, net_kwargs)
+
+
 class _TD3:
-    """SB3 TD3 on HalfCheetah-v5 with the PopSAN or the MLP actor; training from step 100."""
+    """SB3 TD3 on HalfCheetah-v5 with one of the actors; training from step 100."""
 
     def __init__(self, policy, steps: int):
         self.steps = steps
@@ -155,7 +199,8 @@ class _TD3:
 @pytest.fixture(scope="module")
 def td3(request) -> dict[str, _TD3]:
     steps = 10 if request.config.getoption("benchmark_disable") else 100
-    return {"mlp": _TD3(DnnTD3Policy, steps), "popsan": _TD3(PopSanTD3Policy, steps)}
+    policies = {"mlp": DnnTD3Policy, "popsan": PopSanTD3Policy, "twin": _DenseTwinTD3Policy}
+    return {name: _TD3(policy, steps) for name, policy in policies.items()}
 
 
 @pytest.mark.benchmark(group="td3-halfcheetah")
@@ -165,18 +210,30 @@ def test_td3_mlp_actor_training(benchmark, td3):
 
 
 @pytest.mark.benchmark(group="td3-halfcheetah")
+def test_td3_dense_twin_actor_training(benchmark, td3):
+    """TD3 on HalfCheetah-v5, :class:`_DenseTwin` actor (PopSAN's matrix products only)."""
+    benchmark.pedantic(td3["twin"].block, rounds=3)
+
+
+@pytest.mark.benchmark(group="td3-halfcheetah")
 def test_td3_popsan_actor_training(benchmark, td3):
     """TD3 on HalfCheetah-v5, PopSAN actor; target >= 0.6 x the MLP actor's env-steps/s."""
     benchmark.pedantic(td3["popsan"].block, rounds=3)
     blocks = 1 if benchmark.disabled else 8
-    seconds = _best_of(blocks, 1, td3["mlp"].block, td3["popsan"].block)
+    mlp_s, popsan_s, twin_s = _best_of(
+        blocks, 1, td3["mlp"].block, td3["popsan"].block, td3["twin"].block
+    )
     steps = td3["mlp"].steps
-    ratio = seconds[0] / seconds[1]  # env-steps/s of PopSAN over the MLP's
+    ratio = mlp_s / popsan_s  # env-steps/s of PopSAN over the MLP's
     benchmark.extra_info.update(
-        mlp_steps_per_s=steps / seconds[0],
-        popsan_steps_per_s=steps / seconds[1],
+        mlp_steps_per_s=steps / mlp_s,
+        popsan_steps_per_s=steps / popsan_s,
+        dense_twin_steps_per_s=steps / twin_s,
         ratio=ratio,
+        dense_twin_ratio=mlp_s / twin_s,
+        popsan_over_twin=twin_s / popsan_s,
         target_ratio=TD3_TARGET,
     )
     if not benchmark.disabled:
+        assert twin_s < popsan_s, "the dense twin does a subset of PopSAN's work: it is faster"
         assert ratio >= TD3_TARGET, f"TD3 with PopSAN trains at {ratio:.2f} x the MLP's steps/s"
