@@ -141,11 +141,13 @@ def test_popsan_forward_backward_batch256(benchmark, batch256):
 
 
 class _DenseTwin(nn.Module):
-    """PopSAN's matrix products alone: the observation repeated ``pop`` times per dimension
-    and ``T`` times (``[T * batch, obs_dim * pop]``, time-major), the same ``nn.Linear``
-    layers as :class:`PopSanActor` with ReLU between them, then ``tanh`` of each action's
-    first population output. Same arithmetic in the layers and the same parameter count in
-    them (Adam, target updates), none of the spiking work."""
+    """PopSAN's matrix products alone: the observation repeated ``pop`` times per dimension,
+    scaled by a learnable ``gain`` (so that, as for PopSAN's learnable encoder, the first
+    layer's input gradient is computed too) and repeated ``T`` times (``[T * batch, obs_dim *
+    pop]``, time-major), the same ``nn.Linear`` layers as :class:`PopSanActor` with ReLU
+    between them, then ``tanh`` of each action's first population output. The same matrix
+    products forward and backward and the same parameters in the layers (Adam, target
+    updates); none of the spiking work."""
 
     def __init__(
         self, obs_dim: int, act_dim: int, hidden: list[int], pop: int = 10, steps: int = 5
@@ -153,10 +155,11 @@ class _DenseTwin(nn.Module):
         super().__init__()
         self.pop, self.steps, self.act_dim = pop, steps, act_dim
         sizes = [obs_dim * pop, *hidden, act_dim * pop]
+        self.gain = nn.Parameter(torch.ones(obs_dim, pop))
         self.layers = nn.ModuleList(nn.Linear(a, b) for a, b in pairwise(sizes))
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        x = obs.repeat_interleave(self.pop, dim=1).repeat(self.steps, 1)
+        x = (obs.unsqueeze(-1) * self.gain).view(len(obs), -1).repeat(self.steps, 1)
         for i, layer in enumerate(self.layers):
             x = layer(x) if i == 0 else layer(torch.relu(x))
         return torch.tanh(x[: len(obs)].view(-1, self.act_dim, self.pop)[..., 0])
@@ -219,6 +222,11 @@ def test_td3_dense_twin_actor_training(benchmark, td3):
 def test_td3_popsan_actor_training(benchmark, td3):
     """TD3 on HalfCheetah-v5, PopSAN actor; target >= 0.6 x the MLP actor's env-steps/s."""
     benchmark.pedantic(td3["popsan"].block, rounds=3)
+    shapes = {
+        name: [layer.weight.shape for layer in td3[name].model.actor.mu.layers]
+        for name in ("popsan", "twin")
+    }
+    assert shapes["popsan"] == shapes["twin"], shapes  # the same matrix products
     blocks = 1 if benchmark.disabled else 8
     mlp_s, popsan_s, twin_s = _best_of(
         blocks, 1, td3["mlp"].block, td3["popsan"].block, td3["twin"].block
