@@ -228,9 +228,10 @@ def test_td3_popsan_actor_training(benchmark, td3):
     }
     assert shapes["popsan"] == shapes["twin"], shapes  # the same matrix products
     blocks = 1 if benchmark.disabled else 8
-    mlp_s, popsan_s, twin_s = _best_of(
-        blocks, 1, td3["mlp"].block, td3["popsan"].block, td3["twin"].block
-    )
+    # two pairings, each interleaved with the MLP alone, so that the twin does not change the
+    # conditions (caches, allocator) under which PopSAN's ratio is measured
+    mlp_s, popsan_s = _best_of(blocks, 1, td3["mlp"].block, td3["popsan"].block)
+    twin_mlp_s, twin_s = _best_of(blocks, 1, td3["mlp"].block, td3["twin"].block)
     steps = td3["mlp"].steps
     ratio = mlp_s / popsan_s  # env-steps/s of PopSAN over the MLP's
     benchmark.extra_info.update(
@@ -238,7 +239,7 @@ def test_td3_popsan_actor_training(benchmark, td3):
         popsan_steps_per_s=steps / popsan_s,
         dense_twin_steps_per_s=steps / twin_s,
         ratio=ratio,
-        dense_twin_ratio=mlp_s / twin_s,
+        dense_twin_ratio=twin_mlp_s / twin_s,
         popsan_over_twin=twin_s / popsan_s,
         target_ratio=TD3_TARGET,
     )
