@@ -217,7 +217,12 @@ class SpikingTD3Actor(BasePolicy):
 
 
 class PopSanTD3Policy(_PopSanOptions, DnnTD3Policy):
-    """TD3 (and DDPG) policy with a PopSAN actor and SB3's MLP critic."""
+    """TD3 (and DDPG) policy with a PopSAN actor and SB3's MLP critic.
+
+    The actor network is ``actor_net(obs_dim=..., act_dim=..., hidden=net_arch,
+    **popsan_kwargs)``; a subclass may set another ``actor_net`` taking those arguments."""
+
+    actor_net: ClassVar[type[nn.Module]] = PopSanActor
 
     def make_actor(self, features_extractor: nn.Module | None = None) -> SpikingTD3Actor:
         kwargs = self._update_features_extractor(self.actor_kwargs, features_extractor)
@@ -227,7 +232,8 @@ class PopSanTD3Policy(_PopSanOptions, DnnTD3Policy):
             hidden=kwargs["net_arch"],
             **self.popsan_kwargs,
         )
-        return SpikingTD3Actor.from_actor_kwargs(kwargs, PopSanActor, net_kwargs).to(self.device)
+        actor = SpikingTD3Actor.from_actor_kwargs(kwargs, self.actor_net, net_kwargs)
+        return actor.to(self.device)
 
 
 # ------------------------------------------------------------------------------------- SAC

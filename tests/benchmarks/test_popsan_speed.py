@@ -34,7 +34,6 @@ import gymnasium as gym
 import pytest
 import torch
 from snn_bench.agents import DnnTD3Policy, PopSanActor, PopSanTD3Policy
-from snn_bench.agents.policies import SpikingTD3Actor
 from stable_baselines3 import TD3
 from torch import nn
 
@@ -165,17 +164,10 @@ class _DenseTwin(nn.Module):
         return torch.tanh(x[: len(obs)].view(-1, self.act_dim, self.pop)[..., 0])
 
 
-class _DenseTwinTD3Policy(DnnTD3Policy):
+class _DenseTwinTD3Policy(PopSanTD3Policy):
     """SB3 TD3 policy whose actor is :class:`_DenseTwin` (SB3's critic, as the others)."""
 
-    def make_actor(self, features_extractor: nn.Module | None = None) -> SpikingTD3Actor:
-        kwargs = self._update_features_extractor(self.actor_kwargs, features_extractor)
-        net_kwargs = dict(
-            obs_dim=kwargs["features_dim"],
-            act_dim=self.action_space.shape[0],
-            hidden=kwargs["net_arch"],
-        )
-        return SpikingTD3Actor.from_actor_kwargs(kwargs, _DenseTwin, net_kwargs)
+    actor_net = _DenseTwin
 
 
 class _TD3:
