@@ -4,6 +4,7 @@ rendering, and blow-up handling. The generic contract is in tests/envs/test_gene
 from __future__ import annotations
 
 import math
+import re
 
 import gymnasium as gym
 import mujoco
@@ -331,11 +332,15 @@ def test_huge_timestep_blow_up_never_raises():
     assert not env.step(np.zeros(18, dtype=np.float32))[4]["sim_unstable"]
 
 
+_NO_GL = re.compile(r"\b(gl|egl|opengl|glfw|osmesa|gladloadgl|display|context)\b", re.IGNORECASE)
+"""Words (whole words only) by which a missing GL backend's error message is recognised."""
+
+
 def _open_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
     try:
         return mujoco.Renderer(model, height, width)
     except Exception as exc:  # a missing GL backend shows up as many exception types
-        if any(word in str(exc).lower() for word in ("gl", "egl", "display", "context")):
+        if _NO_GL.search(str(exc)):
             pytest.skip(f"no GL backend for rendering: {exc}")
         raise
 
