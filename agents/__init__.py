@@ -12,6 +12,7 @@ from .checkpoints import (
     load_published_sddpg,
 )
 from .coding import PopulationDecoder, PopulationEncoder
+from .inference import policy_fn
 from .neurons import IF, CurrentLIF, NonFiringLIF
 from .nir_export import export_nir, to_nir
 from .policies import (
@@ -60,6 +61,7 @@ __all__ = [
     "load_model",
     "make_model",
     "make_surrogate",
+    "policy_fn",
     "register_agent",
     "save_model",
     "to_nir",

@@ -22,9 +22,9 @@ from .metrics import Episode, EpisodeRecorder, episode_metrics
 
 OPS = "ops"
 ENERGY = "energy"
-POWER = "power_w"
+CHIP_POWER = "chip_power_w"
 LOIHI_TIME = "loihi_time_s"
-COUNT_NAMES = (OPS, ENERGY, POWER, LOIHI_TIME)
+COUNT_NAMES = (OPS, ENERGY, CHIP_POWER, LOIHI_TIME)
 """Keys :func:`evaluate` adds to the task metrics (None when operations are not counted)."""
 
 
@@ -48,7 +48,9 @@ def evaluate(
     Episode ``i`` starts from ``env.reset(seed=seed + i)``; torch's global RNG is seeded with
     ``seed`` for the duration (and restored afterwards), so a policy with stochastic spike
     encoding is reproducible too. ``policy_fn`` maps one observation to one action and should
-    be deterministic (e.g. ``lambda o: model.predict(o, deterministic=True)[0]``).
+    be deterministic: for a trained model or a published policy, build it with
+    :func:`snn_bench.agents.policy_fn` (``policy_fn(model)``), which applies the model's saved
+    ``VecNormalize`` as in training.
 
     Args:
         env: a Gymnasium env (not closed here).
@@ -63,8 +65,9 @@ def evaluate(
     Returns:
         The keys of :data:`snn_bench.metrics.METRIC_NAMES` plus ``ops`` (the
         :class:`~snn_bench.counting.OpCounts` dict, per inference), ``energy`` (joules per
-        inference per profile), ``power_w`` (watts per profile at the env's control rate;
-        None if the env has no ``dt``) and ``loihi_time_s`` (seconds per inference on Loihi).
+        inference per profile), ``chip_power_w`` (the network's chip power, watts per profile at
+        the env's control rate, not the env's motor ``info["power_w"]``; None if the env has no
+        ``dt``) and ``loihi_time_s`` (seconds per inference on Loihi).
 
     Raises:
         ValueError: ``episodes`` is not a positive int, or ``count_ops`` has nothing to count
@@ -94,7 +97,7 @@ def evaluate(
         hz = control_rate_hz(env)
         result[OPS] = counts.as_dict()
         result[ENERGY] = joules
-        result[POWER] = {k: energy.power_w(j, hz) for k, j in joules.items()} if hz else None
+        result[CHIP_POWER] = {k: energy.power_w(j, hz) for k, j in joules.items()} if hz else None
         if "loihi" in table:
             result[LOIHI_TIME] = energy.time_per_inference(counts, "loihi", table)
     return result

@@ -75,7 +75,8 @@ def evaluate_quantized(
         actor: the network to quantise (e.g. a PopSAN actor, or an SB3 ``model.policy``).
         episodes, seed: as :func:`snn_bench.evaluation.evaluate`.
         act: ``act(network, obs) -> action``; default: ``network(obs[None])[0]`` as numpy. For
-            an SB3 policy: ``lambda policy, obs: policy.predict(obs, deterministic=True)[0]``.
+            an SB3 model's ``model.policy``, :func:`snn_bench.agents.policy_fn` with the
+            model's normalisation: ``lambda policy, obs: policy_fn(model, network=policy)(obs)``.
         bits: weight precision.
 
     Returns:

@@ -14,6 +14,7 @@ from snn_bench.agents import (
     agent_spec,
     load_model,
     make_model,
+    policy_fn,
     register_agent,
     registry,
     save_model,
@@ -132,15 +133,12 @@ def test_spiking_and_dnn_critics_are_identical():
 def test_save_and_load_with_normalisation(tmp_path):
     model = make_model("popsan-sac", "Pendulum-v1", seed=0, learning_starts=32, batch_size=32)
     model.learn(64)
-    raw = np.random.default_rng(0).normal(size=(8, 3)).astype(np.float32)
-    normalizer = model.get_vec_normalize_env()
-    expected, _ = model.predict(normalizer.normalize_obs(raw), deterministic=True)
+    raws = np.random.default_rng(0).normal(size=(8, 3)).astype(np.float32)
+    expected = np.stack([policy_fn(model)(o) for o in raws])
     save_model(model, tmp_path / "agent.zip")
     loaded = load_model("popsan-sac", tmp_path / "agent.zip", "Pendulum-v1")
-    stats = loaded.get_vec_normalize_env()
-    assert not stats.training
-    got, _ = loaded.predict(stats.normalize_obs(raw), deterministic=True)
-    assert np.array_equal(got, expected)
+    assert not loaded.get_vec_normalize_env().training
+    assert np.array_equal(np.stack([policy_fn(loaded)(o) for o in raws]), expected)
 
 
 def test_unknown_names_and_keys():

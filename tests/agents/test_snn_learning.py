@@ -27,7 +27,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch
-from snn_bench.agents import make_model
+from snn_bench.agents import make_model, policy_fn
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
@@ -83,11 +83,8 @@ def score(env_id: str, policy, episodes: int, seed: int = 100) -> tuple[float, f
 
 
 def trained_policy(model):
-    normalizer = model.get_vec_normalize_env()
-    if normalizer is None:
-        return lambda obs, env: model.predict(obs, deterministic=True)[0]
-    normalizer.training = False
-    return lambda obs, env: model.predict(normalizer.normalize_obs(obs), deterministic=True)[0]
+    act = policy_fn(model)
+    return lambda obs, env: act(obs)
 
 
 def random_policy(obs, env):

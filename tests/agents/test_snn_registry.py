@@ -16,6 +16,7 @@ from snn_bench.agents import (
     agent_spec,
     load_model,
     make_model,
+    policy_fn,
     save_model,
 )
 from stable_baselines3 import A2C, DDPG, TD3
@@ -93,11 +94,11 @@ def test_rate_agents_are_normalised_and_round_trip(tmp_path, name):
     model.learn(40)
     save_model(model, tmp_path / "m.zip")
     loaded = load_model(name, tmp_path / "m.zip", ARM)
-    obs = loaded.get_env().normalize_obs(np.stack([model.observation_space.sample()] * 4))
+    raws = [model.observation_space.sample() for _ in range(4)]
     torch.manual_seed(1)
-    a = model.predict(obs, deterministic=True)[0]
+    a = np.stack([policy_fn(model)(o) for o in raws])
     torch.manual_seed(1)
-    assert np.array_equal(a, loaded.predict(obs, deterministic=True)[0])
+    assert np.array_equal(a, np.stack([policy_fn(loaded)(o) for o in raws]))
 
 
 def test_all_new_names_are_listed():

@@ -88,7 +88,7 @@ def test_counted_evaluation_matches_uncounted_and_reports_energy():
     assert set(counted["energy"]) == set(energy.load_profiles())
     for name, joules in counted["energy"].items():
         assert joules == pytest.approx(energy.energy_per_inference(ops, name).joules)
-        assert counted["power_w"][name] == pytest.approx(joules * 20.0)
+        assert counted["chip_power_w"][name] == pytest.approx(joules * 20.0)
     assert counted["loihi_time_s"] == pytest.approx(energy.time_per_inference(ops))
     assert plain["cot"] is None  # Pendulum reports no power
 
