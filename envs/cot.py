@@ -1,16 +1,21 @@
 """Cost of transport (CoT) of one episode, from the per-step ``info`` of any SnnBench env.
 
-The definition of ``shared/spec/envs.md`` (the metric of Naya et al., "Spiking Neural Network
-Discovers Energy-Efficient Hexapod Motion in Deep Reinforcement Learning", IEEE Access 9,
-150345-150354, 2021)::
+The metric of Naya et al., "Spiking Neural Network Discovers Energy-Efficient Hexapod Motion
+in Deep Reinforcement Learning", IEEE Access 9, 150345-150354, 2021::
 
     CoT = sum_t P_t * dt / (m * g * d),    d = sum_t distance_m_t
 
 with ``P_t = info["power_w"]`` (``sum_i |tau_i * qdot_i|`` at the end of control step t),
 ``dt = env.unwrapped.dt`` the control step, ``m = info["total_mass_kg"]`` and ``d`` the forward
 distance the torso made over the episode. It is dimensionless: energy spent per unit weight
-and distance. When the robot did not move forward (``d <= 0``) the CoT is undefined and
-reported as ``None`` (null in JSON), never as infinity.
+and distance. When the robot did not move forward (``d <= 0``, or ``d <= min_distance_m`` when
+that is given) the CoT is undefined and reported as ``None`` (null in JSON), never as infinity.
+
+"Forward" is what each env's ``info["distance_m"]`` says: for ``SnnBench/Hexapod-v0`` the
+torso's horizontal displacement along its own heading (the horizontal projection of the torso
+x axis), the same progress its reward's ``forward`` term pays for, so a gait that turns round
+and walks towards world -x still has a CoT; for the Gymnasium locomotion wrappers
+(``SnnBench/HalfCheetah-v0`` ...) world +x, the direction their reward pays for.
 """
 
 from __future__ import annotations
@@ -27,6 +32,8 @@ def cost_of_transport(
     total_mass_kg: float,
     dt_s: float,
     g: float = 9.81,
+    *,
+    min_distance_m: float = 0.0,
 ) -> float | None:
     """The cost of transport of one episode, or ``None`` if the robot did not move forward.
 
@@ -36,14 +43,20 @@ def cost_of_transport(
         total_mass_kg: ``info["total_mass_kg"]`` (kg, > 0).
         dt_s: the env's control step, ``env.unwrapped.dt`` (s, > 0).
         g: gravitational acceleration (m/s^2, > 0).
+        min_distance_m: the forward distance (m, finite, >= 0) the episode must exceed to have
+            a CoT; 0 by default. A robot that spins or shuffles on the spot makes a distance
+            of about 0 of either sign, whose CoT would be a meaningless huge number: pass
+            e.g. :data:`snn_bench.envs.hexapod.WALKED_MIN_DISTANCE_M` to report only gaits
+            that walked.
 
     Returns:
         ``sum(power_w) * dt_s / (total_mass_kg * g * sum(distance_m))``, or ``None`` when
-        ``sum(distance_m) <= 0`` (including an empty episode).
+        ``sum(distance_m) <= min_distance_m`` (including an empty episode).
 
     Raises:
         ValueError: the sequences differ in length or are not 1-D, a value is not finite, a
-            power is negative, or the mass, ``dt_s`` or ``g`` is not a finite positive number.
+            power is negative, the mass, ``dt_s`` or ``g`` is not a finite positive number, or
+            ``min_distance_m`` is not a finite number >= 0.
     """
     power = _finite_vector("power_w", power_w)
     distance = _finite_vector("distance_m", distance_m)
@@ -58,8 +71,13 @@ def cost_of_transport(
         numeric = isinstance(value, int | float | np.number) and not isinstance(value, bool)
         if not (numeric and math.isfinite(value) and value > 0):
             raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+    numeric = isinstance(min_distance_m, int | float | np.number) and not isinstance(
+        min_distance_m, bool
+    )
+    if not (numeric and math.isfinite(min_distance_m) and min_distance_m >= 0):
+        raise ValueError(f"min_distance_m must be a finite number >= 0, got {min_distance_m!r}")
     travelled = float(np.sum(distance))
-    if travelled <= 0.0:
+    if travelled <= min_distance_m:
         return None
     return float(np.sum(power)) * float(dt_s) / (float(total_mass_kg) * float(g) * travelled)
 

@@ -1,7 +1,7 @@
 """Hexapod walking with an energy penalty: ``SnnBench/Hexapod-v0``.
 
 Description
-    A six-legged robot learns to walk forward (world +x) on flat ground while paying
+    A six-legged robot learns to walk forward (along its own heading) on flat ground while paying
     ``alpha * sum(a^2)`` for its actions: the task of Naya et al., "Spiking Neural Network
     Discovers Energy-Efficient Hexapod Motion in Deep Reinforcement Learning", IEEE Access 9,
     150345-150354, 2021 (doi:10.1109/ACCESS.2021.3126311), who built their hexapod in dm_control
@@ -62,14 +62,31 @@ Rewards
     ``reward = forward + survive + energy``, the three terms in ``info["reward_terms"]``
     (they sum exactly to the reward):
 
-    - ``forward = v``: the torso's forward velocity in the torso frame (observation 66), m/s;
+    - ``forward = v``: the torso's forward progress this step (see Forward Progress) divided by
+      the control step, m/s (``info["x_velocity"]``);
     - ``survive = s``: 1 while not fallen, 0 on the step it falls;
     - ``energy = -alpha * sum_i a_i^2`` with ``a`` the clipped action.
+
+Forward Progress
+    One definition serves the reward's ``forward`` term, ``info["distance_m"]``,
+    ``info["x_velocity"]``, the cost of transport and :func:`walked`: the torso's horizontal
+    displacement along its own heading. The heading is the horizontal projection of the torso's
+    x axis (the direction its head points, whatever the yaw). With ``d`` the torso's horizontal
+    displacement over the step and ``h0``, ``h1`` the unit headings at its start and end, the
+    step's progress is ``(d . h0 + d . h1) / 2`` (m): positive walking head first, negative
+    walking backwards, about 0 sideways or turning on the spot, and the same for a gait facing
+    any direction. A heading whose horizontal projection is shorter than 1e-6 (torso x axis
+    vertical, a fallen robot) counts 0 in that mean. This is the per-step integral of the
+    torso-frame forward velocity that the seed paper rewards, made yaw-independent for
+    distance and CoT too (a robot that turns round and walks towards world -x still walks
+    forward).
 
 Starting State
     Standing pose (toes touching the floor, torso level at 0.17 m; the wrist springs then
     settle by about 1 cm), with the 18 hinge angles (rad) and angular velocities (rad/s) each
-    drawn from ``U(-reset_noise_scale, reset_noise_scale)`` with the env's ``np_random``.
+    drawn from ``U(-reset_noise_scale, reset_noise_scale)`` with the env's ``np_random``;
+    facing world +x, or with ``random_initial_yaw=True`` turned about the vertical by a yaw drawn
+    from ``U(0, 2 pi)`` after the hinges (as the seed paper starts its episodes).
 
 Episode End
     Terminated when fallen: uprightness below ``upright_threshold``. Truncated after 1000
@@ -80,8 +97,10 @@ Episode End
 
 Info
     ``power_w``: ``sum_i |actuator_force_i * actuator_velocity_i|`` at the end of the step (W);
-    ``x_velocity``: ``distance_m / dt``, the torso's mean world-x velocity over the step (m/s);
-    ``distance_m``: world-x displacement of the torso this step (m); ``total_mass_kg``: 3.9
+    ``distance_m``: the torso's forward progress this step (m, see Forward Progress; its sum
+    over an episode is the ``d`` of the cost of transport and of :func:`walked`);
+    ``x_velocity``: ``distance_m / dt``, the mean forward velocity over the step (m/s; the
+    reward's ``forward`` term); ``total_mass_kg``: 3.9
     (also in the ``reset`` info); ``reward_terms``: see Rewards; ``clipped_actions``: action
     elements clipped this step; ``sim_unstable``: see Episode End.
 
@@ -92,8 +111,14 @@ Arguments
     - ``upright_threshold`` (float, default 0.5, in ``[-1, 1)``): fallen below this
       uprightness (0.5: the torso tilted more than 60 degrees);
     - ``reset_noise_scale`` (float, default 0.05, ``>= 0``): starting-state jitter;
+    - ``random_initial_yaw`` (bool, default False): start each episode facing a random
+      direction (see Starting State);
     - ``render_mode`` (``None`` or ``"rgb_array"``): frames from a camera that tracks the robot;
     - ``width``, ``height`` (int, default 640 x 480): size of rendered frames.
+
+Walked
+    :func:`walked` is the rule for "this episode walked": a forward-progress sum of at least
+    :data:`WALKED_MIN_DISTANCE_M`.
 
 Version History
     v0: first release.
@@ -122,8 +147,61 @@ LEG_JOINTS = tuple(f"{kind}_{leg}" for leg in LEGS for kind in ("yaw", "pitch", 
 N_SUBSTEPS = 4
 """Physics steps per action (0.005 s each)."""
 OBS_SIZE = 112
+WALKED_MIN_DISTANCE_M = 1.0
+"""Forward progress (m) over an episode from which it counts as walking (:func:`walked`).
+
+1 m in the 20 s of an episode is 0.05 m/s, 1.7 torso lengths. It separates the two sides by an
+order of magnitude each (measured on this model, tested in tests/envs/test_hexapod.py): over a
+1000-step episode, standing still drifts under 0.01 m, uniform random torques make under 0.2 m
+and spinning in place about 0 m, while the open-loop tripod gait of the tests (1.5 Hz, full
+amplitude) makes about 2 m.
+"""
+_MIN_HEADING = 1e-6
 _BAD_STATE = slice(mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQACC + 1)
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+
+def walked(distance_m_total: float, min_distance_m: float = WALKED_MIN_DISTANCE_M) -> bool:
+    """Whether an episode walked: its summed ``info["distance_m"]`` is at least ``min_distance_m``.
+
+    Raises:
+        ValueError: either argument is not a finite number, or ``min_distance_m <= 0``.
+    """
+    for name, value in (("distance_m_total", distance_m_total), ("min_distance_m", min_distance_m)):
+        if not _is_finite_number(value):
+            raise ValueError(f"walked: {name} must be a finite number, got {value!r}")
+    if min_distance_m <= 0:
+        raise ValueError(f"walked: min_distance_m must be > 0, got {min_distance_m!r}")
+    return float(distance_m_total) >= float(min_distance_m)
+
+
+def planar_pose(xpos: np.ndarray, xmat: np.ndarray) -> tuple[float, float, float, float]:
+    """``(x, y, hx, hy)``: the torso's horizontal position and its x axis's horizontal part.
+
+    Args:
+        xpos: the torso's world position (``data.xpos[torso]``, 3 values).
+        xmat: the torso's world orientation (``data.xmat[torso]``, 9 values, row major).
+    """
+    return float(xpos[0]), float(xpos[1]), float(xmat[0]), float(xmat[3])
+
+
+def forward_progress(
+    start: tuple[float, float, float, float], end: tuple[float, float, float, float]
+) -> float:
+    """The torso's horizontal displacement along its heading between two :func:`planar_pose`.
+
+    The mean of the displacement's projections onto the unit headings at ``start`` and
+    ``end``; a heading shorter than 1e-6 contributes 0 (module docstring, Forward Progress).
+    """
+    x0, y0, hx0, hy0 = start
+    x1, y1, hx1, hy1 = end
+    dx, dy = x1 - x0, y1 - y0
+    return 0.5 * (_along(dx, dy, hx0, hy0) + _along(dx, dy, hx1, hy1))
+
+
+def _along(dx: float, dy: float, hx: float, hy: float) -> float:
+    norm = math.hypot(hx, hy)
+    return (dx * hx + dy * hy) / norm if norm > _MIN_HEADING else 0.0
 
 
 class HexapodPhysics(dm_mujoco.Physics):
@@ -140,6 +218,10 @@ class HexapodPhysics(dm_mujoco.Physics):
     def torso_position(self) -> np.ndarray:
         """Torso position in the world frame (m)."""
         return self.named.data.xpos["torso"].copy()
+
+    def torso_planar_pose(self) -> tuple[float, float, float, float]:
+        """:func:`planar_pose` of the torso."""
+        return planar_pose(self.named.data.xpos["torso"], self.named.data.xmat["torso"])
 
     def joint_positions(self) -> np.ndarray:
         """Positions of the 24 leg joints, leg by leg: yaw, pitch, elbow (rad), wrist (m)."""
@@ -178,10 +260,14 @@ class HexapodPhysics(dm_mujoco.Physics):
 class HexapodTask(base.Task):
     """Walk forward: reward ``v + s - alpha * sum(a^2)``; the episode ends when it falls.
 
+    ``v`` is the step's :func:`forward_progress` over the control step, from the torso pose
+    recorded in :meth:`before_step`.
+
     Args:
         alpha: energy-penalty weight, in ``[0, 1]``.
         upright_threshold: fallen below this uprightness, in ``[-1, 1)``.
         reset_noise_scale: half-width of the uniform jitter of the starting hinges, ``>= 0``.
+        random_initial_yaw: start facing a yaw drawn from ``U(0, 2 pi)``.
         random: as for ``base.Task`` (a ``RandomState``, a seed or ``None``).
 
     Raises:
@@ -193,13 +279,20 @@ class HexapodTask(base.Task):
         alpha: float = 0.0,
         upright_threshold: float = 0.5,
         reset_noise_scale: float = 0.05,
+        random_initial_yaw: bool = False,
         random=None,
     ):
+        if not isinstance(random_initial_yaw, bool):
+            raise ValueError(
+                f"Hexapod-v0: random_initial_yaw must be a bool, got {random_initial_yaw!r}"
+            )
+        self.random_initial_yaw = random_initial_yaw
         self.alpha = _number_in("alpha", alpha, 0.0, 1.0)
         self.upright_threshold = _number_in(
             "upright_threshold", upright_threshold, -1.0, 1.0, high_open=True
         )
         self.reset_noise_scale = _number_in("reset_noise_scale", reset_noise_scale, 0.0, math.inf)
+        self._start_pose = (0.0, 0.0, 1.0, 0.0)
         super().__init__(random=random)
 
     def initialize_episode(self, physics: HexapodPhysics) -> None:
@@ -208,7 +301,8 @@ class HexapodTask(base.Task):
         super().initialize_episode(physics)
 
     def initialize_pose(self, physics: HexapodPhysics, rng) -> None:
-        """Jitter the hinges of the standing pose (qpos0) by ``U(-scale, scale)`` from ``rng``.
+        """Jitter the hinges of the standing pose (qpos0) by ``U(-scale, scale)`` from ``rng``,
+        then, with ``random_initial_yaw``, turn the torso by a yaw drawn from ``U(0, 2 pi)``.
 
         ``rng`` is a NumPy ``Generator`` or ``RandomState``; call inside
         ``physics.reset_context()``.
@@ -217,6 +311,19 @@ class HexapodTask(base.Task):
         scale = self.reset_noise_scale
         physics.named.data.qpos[hinges] = rng.uniform(-scale, scale, len(hinges))
         physics.named.data.qvel[hinges] = rng.uniform(-scale, scale, len(hinges))
+        if self.random_initial_yaw:
+            half = 0.5 * rng.uniform(0.0, 2.0 * math.pi)
+            physics.named.data.qpos["root"][3:7] = [math.cos(half), 0.0, 0.0, math.sin(half)]
+
+    def before_step(self, action, physics: HexapodPhysics) -> None:
+        """Apply ``action`` and record the torso's pose, from which the step's progress counts."""
+        self._start_pose = physics.torso_planar_pose()
+        super().before_step(action, physics)
+
+    def forward_velocity(self, physics: HexapodPhysics) -> float:
+        """The last step's :func:`forward_progress` over the control step (m/s)."""
+        progress = forward_progress(self._start_pose, physics.torso_planar_pose())
+        return progress / (physics.timestep() * N_SUBSTEPS)
 
     def get_observation(self, physics: HexapodPhysics) -> collections.OrderedDict:
         """The observation as named parts, in the order of the flat 112-value vector."""
@@ -239,7 +346,7 @@ class HexapodTask(base.Task):
         """The reward's terms: ``forward`` (v), ``survive`` (s) and ``energy``."""
         ctrl = physics.data.ctrl
         return {
-            "forward": float(physics.torso_velocity()[0]),
+            "forward": self.forward_velocity(physics),
             "survive": 0.0 if self.fallen(physics) else 1.0,
             "energy": -self.alpha * float(ctrl @ ctrl),
         }
@@ -258,6 +365,7 @@ def load_dm_env(
     alpha: float = 0.0,
     upright_threshold: float = 0.5,
     reset_noise_scale: float = 0.05,
+    random_initial_yaw: bool = False,
     random=None,
 ) -> control.Environment:
     """The task as a dm_control ``control.Environment`` (dm_env API, 1000 steps of 0.02 s).
@@ -265,7 +373,9 @@ def load_dm_env(
     dm_control raises ``PhysicsError`` on a blow-up; :class:`HexapodEnv` truncates instead.
     """
     physics = HexapodPhysics.from_xml_path(str(MODEL_PATH))
-    task = HexapodTask(alpha, upright_threshold, reset_noise_scale, random=random)
+    task = HexapodTask(
+        alpha, upright_threshold, reset_noise_scale, random_initial_yaw, random=random
+    )
     time_limit = 1000 * N_SUBSTEPS * physics.model.opt.timestep
     return control.Environment(physics, task, time_limit=time_limit, n_sub_steps=N_SUBSTEPS)
 
@@ -279,7 +389,6 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
         "_model",
         "_data",
         "_opt",
-        "_qpos",
         "_ctrl",
         "_obs_parts",
         "_toe_sensors",
@@ -287,7 +396,8 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
         "_qfrc_actuator",
         "_actuator_force",
         "_actuator_velocity",
-        "_forward_velocity",
+        "_torso_xpos",
+        "_torso_xmat",
         "_upright",
         "_bad_state_warnings",
         "_renderer",
@@ -299,6 +409,7 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
         alpha: float = 0.0,
         upright_threshold: float = 0.5,
         reset_noise_scale: float = 0.05,
+        random_initial_yaw: bool = False,
         render_mode: str | None = None,
         width: int = 640,
         height: int = 480,
@@ -311,7 +422,7 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
         for name, value in (("width", width), ("height", height)):
             if not isinstance(value, int) or isinstance(value, bool) or value < 1:
                 raise ValueError(f"Hexapod-v0: {name} must be a positive int, got {value!r}")
-        self.task = HexapodTask(alpha, upright_threshold, reset_noise_scale)
+        self.task = HexapodTask(alpha, upright_threshold, reset_noise_scale, random_initial_yaw)
         self.physics = HexapodPhysics.from_xml_path(str(MODEL_PATH))
         self.render_mode = render_mode
         self._frame_size = (height, width)
@@ -342,11 +453,11 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
             model, [f"toe_{kind}_{leg}" for kind in ("force", "torque") for leg in LEGS]
         )
         torso = model.body("torso").id
-        self._qpos, self._ctrl = data.qpos, data.ctrl
+        self._ctrl = data.ctrl
         self._qfrc_actuator = data.qfrc_actuator
         self._torque_dofs = np.array([model.joint(n).dofadr[0] for n in ACTUATED_JOINTS])
         self._actuator_force, self._actuator_velocity = data.actuator_force, data.actuator_velocity
-        self._forward_velocity = data.sensordata[velocimeter][:1]
+        self._torso_xpos, self._torso_xmat = data.xpos[torso], data.xmat[torso]
         self._upright = data.xmat[torso, 8:9]
         self._toe_sensors = data.sensordata[toes]
         self._obs_parts = (
@@ -384,8 +495,9 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def step(self, action) -> tuple[np.ndarray, float, bool, bool, dict]:
         action, n_clipped = validate_action(env_name(self), action, self.action_space)
-        model, data, qpos, ctrl = self._model, self._data, self._qpos, self._ctrl
-        x_before = qpos[0]
+        model, data, ctrl = self._model, self._data, self._ctrl
+        xpos, xmat = self._torso_xpos, self._torso_xmat
+        start = planar_pose(xpos, xmat)
         ctrl[:] = action
         mujoco.mj_step2(model, data)
         mujoco.mj_step(model, data, N_SUBSTEPS - 1)
@@ -403,14 +515,14 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
             distance = power = forward = survive = energy = 0.0
         else:
             terminated = float(self._upright[0]) < self.task.upright_threshold
-            distance = float(qpos[0] - x_before)
+            distance = forward_progress(start, planar_pose(xpos, xmat))
             power = float(np.dot(np.abs(self._actuator_force), np.abs(self._actuator_velocity)))
-            forward = float(self._forward_velocity[0])
+            forward = distance / self.dt
             survive = 0.0 if terminated else 1.0
             energy = -self.task.alpha * float(ctrl @ ctrl)
         info = {
             "power_w": power,
-            "x_velocity": distance / (self._opt.timestep * N_SUBSTEPS),
+            "x_velocity": forward,
             "distance_m": distance,
             "total_mass_kg": self._total_mass,
             "reward_terms": {"forward": forward, "survive": survive, "energy": energy},
@@ -448,11 +560,16 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
         self._bind()
 
 
+def _is_finite_number(value) -> bool:
+    numeric = isinstance(value, int | float | np.number) and not isinstance(value, bool)
+    return numeric and math.isfinite(value)
+
+
 def _number_in(name: str, value, low: float, high: float, *, high_open: bool = False) -> float:
     """``value`` as a float, checked to lie in ``[low, high]`` (or ``[low, high)``)."""
-    numeric = isinstance(value, int | float | np.number) and not isinstance(value, bool)
-    in_range = numeric and low <= value and (value < high if high_open else value <= high)
-    if not (numeric and math.isfinite(value) and in_range):
+    finite = _is_finite_number(value)
+    in_range = finite and low <= value and (value < high if high_open else value <= high)
+    if not in_range:
         bracket = ")" if high_open else "]"
         raise ValueError(
             f"Hexapod-v0: {name} must be a finite number in [{low}, {high}{bracket}, got {value!r}"

@@ -31,7 +31,9 @@ Info (added to Gymnasium's own keys)
     these models drives one joint; MuJoCo's own ``actuator_velocity`` after Gymnasium's step is
     one physics substep older);
     ``x_velocity``: forward velocity of the torso (m/s, Gymnasium's value);
-    ``distance_m``: forward (x) displacement made this step (m);
+    ``distance_m``: world +x displacement of the torso made this step (m): Gymnasium's forward,
+    the direction its v5 reward pays for, so a gait that turns away loses reward and distance
+    alike (the hexapod instead measures forward along the torso's own heading);
     ``total_mass_kg``: the model's total mass (with ``env.unwrapped.dt``, Gymnasium's control
     step, this is what :func:`snn_bench.envs.cot.cost_of_transport` needs);
     ``reward_terms``: see Rewards; ``clipped_actions``: action elements clipped this step;

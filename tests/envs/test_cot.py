@@ -30,6 +30,19 @@ def test_no_forward_motion_is_none_not_infinity(distance):
     assert cost_of_transport(power, distance, 3.9, 0.02) is None
 
 
+def test_min_distance_m_is_the_threshold_of_an_undefined_cot():
+    power, distance = [2.0, 2.0], [0.3, 0.2]
+    assert cost_of_transport(power, distance, 1.0, 0.5, min_distance_m=0.5) is None
+    cot = cost_of_transport(power, distance, 1.0, 0.5, min_distance_m=0.49)
+    assert cot == pytest.approx(2.0 / (9.81 * 0.5), rel=1e-12)
+
+
+@pytest.mark.parametrize("bad", [-0.1, math.nan, math.inf, "1", True])
+def test_bad_min_distance_m_raises(bad):
+    with pytest.raises(ValueError, match="min_distance_m"):
+        cost_of_transport([1.0], [1.0], 1.0, 0.02, min_distance_m=bad)
+
+
 @pytest.mark.parametrize(
     ("power", "distance", "mass", "dt", "g", "message"),
     [

@@ -1,5 +1,6 @@
-"""``SnnBench/Hexapod-v0``: physics sanity, the documented observation and reward, CoT,
-rendering, and blow-up handling. The generic contract is in tests/envs/test_generic.py."""
+"""``SnnBench/Hexapod-v0``: physics sanity, the documented observation and reward, forward
+progress (one definition for reward, distance, CoT and ``walked``), CoT, rendering, and blow-up
+handling. The generic contract is in tests/envs/test_generic.py."""
 
 from __future__ import annotations
 
@@ -16,8 +17,10 @@ from snn_bench.envs.hexapod import (
     LEGS,
     N_SUBSTEPS,
     OBS_SIZE,
+    WALKED_MIN_DISTANCE_M,
     HexapodEnv,
     load_dm_env,
+    walked,
 )
 
 ENV_ID = "SnnBench/Hexapod-v0"
@@ -32,8 +35,55 @@ def tripod_gait(step: int, dt: float, hz: float = 1.5) -> np.ndarray:
     return np.stack([yaw, pitch, elbow], axis=1).ravel().astype(np.float32)
 
 
+SPIN = np.tile([-1.0, 1.0, 1.0], 3).tolist() + [1.0] * 9
+"""Multiplies the tripod gait: the left legs' yaw reversed, so they step back while the right
+legs step forward, and the robot turns on the spot (anticlockwise)."""
+
+
 def random_actions(n: int, seed: int = 0) -> np.ndarray:
     return np.random.default_rng(seed).uniform(-1.0, 1.0, (n, len(ACTUATED_JOINTS)))
+
+
+RANDOM_TORQUES = random_actions(1000, seed=7)
+
+
+def heading_progress(qpos_before: np.ndarray, qpos_after: np.ndarray) -> float:
+    """The documented forward progress, from the root joint's ``qpos`` (position, quaternion
+    w x y z) before and after a step, independently of the env's xpos/xmat reading."""
+
+    def heading(q: np.ndarray) -> np.ndarray:
+        w, x, y, z = q[3:7] / np.linalg.norm(q[3:7])
+        axis = np.array([1.0 - 2.0 * (y * y + z * z), 2.0 * (x * y + w * z)])
+        return axis / np.linalg.norm(axis)
+
+    displacement = qpos_after[0:2] - qpos_before[0:2]
+    return 0.5 * float(displacement @ heading(qpos_before) + displacement @ heading(qpos_after))
+
+
+def yaw_of(qpos: np.ndarray) -> float:
+    w, x, y, z = qpos[3:7]
+    return math.atan2(2.0 * (x * y + w * z), 1.0 - 2.0 * (y * y + z * z))
+
+
+def run_episode(env: gym.Env, policy, steps: int = 1000) -> list[dict]:
+    """Step ``policy(t)`` until the episode ends or ``steps``; the infos of every step."""
+    infos = []
+    for t in range(steps):
+        _, _, terminated, truncated, info = env.step(policy(t))
+        infos.append(info)
+        if terminated or truncated:
+            break
+    return infos
+
+
+def episode_cot(env: gym.Env, infos: list[dict], **kwargs) -> float | None:
+    return cost_of_transport(
+        [i["power_w"] for i in infos],
+        [i["distance_m"] for i in infos],
+        infos[0]["total_mass_kg"],
+        env.unwrapped.dt,
+        **kwargs,
+    )
 
 
 def test_model_matches_the_spec():
@@ -150,7 +200,125 @@ def test_tripod_gait_walks_forward():
     moved = physics.torso_position() - start
     assert moved[0] > 0.3, f"the gait made only {moved[0]:.3f} m in 5 s"
     assert abs(moved[1]) < 0.5 * moved[0]
-    assert distance == pytest.approx(moved[0], rel=1e-9)
+    # Facing +x and walking nearly straight, progress along the heading is about world x.
+    assert distance == pytest.approx(moved[0], rel=0.01)
+
+
+def test_distance_sums_the_heading_projected_displacement_from_qpos():
+    """``distance_m`` of every step of a yawed walk against :func:`heading_progress` of the
+    root ``qpos`` before and after it; ``x_velocity`` and the reward's ``forward`` term are the
+    same progress over ``dt``."""
+    env = gym.make(ENV_ID)
+    env.reset(seed=1)
+    physics = env.unwrapped.physics
+    with physics.reset_context():
+        physics.named.data.qpos["root"][3:7] = [math.cos(0.6), 0.0, 0.0, math.sin(0.6)]
+    qpos = physics.data.qpos
+    dt, total, expected = env.unwrapped.dt, 0.0, 0.0
+    for t in range(300):
+        before = qpos[0:7].copy()
+        _, reward, _, _, info = env.step(tripod_gait(t, dt))
+        progress = heading_progress(before, qpos[0:7])
+        assert info["distance_m"] == pytest.approx(progress, rel=1e-9, abs=1e-15)
+        assert info["x_velocity"] == info["distance_m"] / dt == info["reward_terms"]["forward"]
+        total += info["distance_m"]
+        expected += progress
+    assert total == pytest.approx(expected, rel=1e-9)
+    assert total > 0.3  # walked head first, at 1.2 rad (69 degrees) from world x
+
+
+def test_the_same_gait_facing_minus_x_has_the_same_distance_and_cot():
+    """The tripod gait for a whole episode facing +x and again yawed by 180 degrees at reset:
+    the physics is the same up to rounding, so distance and CoT agree within 1 % (measured:
+    0.05 % and 0.25 %), though the second walk goes towards world -x."""
+    results = []
+    for yaw in (0.0, math.pi):
+        env = gym.make(ENV_ID)
+        env.reset(seed=0)
+        physics = env.unwrapped.physics
+        with physics.reset_context():
+            physics.named.data.qpos["root"][3:7] = [math.cos(yaw / 2), 0, 0, math.sin(yaw / 2)]
+        infos = run_episode(env, lambda t, env=env: tripod_gait(t, env.unwrapped.dt))
+        assert len(infos) == 1000
+        world_dx = float(physics.data.qpos[0])
+        results.append((sum(i["distance_m"] for i in infos), episode_cot(env, infos), world_dx))
+    (ahead, cot_ahead, dx_ahead), (behind, cot_behind, dx_behind) = results
+    assert dx_ahead > 1.5 and dx_behind < -1.5
+    assert behind == pytest.approx(ahead, rel=0.01)
+    assert cot_behind == pytest.approx(cot_ahead, rel=0.01)
+    assert walked(ahead) and walked(behind)
+
+
+def test_spinning_on_the_spot_makes_no_progress_and_has_no_cot():
+    env = gym.make(ENV_ID)
+    env.reset(seed=0)
+    qpos = env.unwrapped.physics.data.qpos
+    dt, turned, infos = env.unwrapped.dt, 0.0, []
+    for t in range(1000):
+        yaw = yaw_of(qpos)
+        infos.append(env.step(np.float32(SPIN) * tripod_gait(t, dt))[4])
+        turned += math.remainder(yaw_of(qpos) - yaw, math.tau)
+    distance = sum(i["distance_m"] for i in infos)
+    assert turned > math.pi, f"the spin turned only {math.degrees(turned):.0f} degrees"
+    assert abs(distance) < 0.01 * WALKED_MIN_DISTANCE_M
+    assert sum(i["power_w"] for i in infos) > 0.0
+    assert not walked(distance)
+    assert episode_cot(env, infos, min_distance_m=WALKED_MIN_DISTANCE_M) is None
+
+
+@pytest.mark.parametrize(
+    ("name", "policy", "walks"),
+    [
+        ("standing", lambda t: np.zeros(18, dtype=np.float32), False),
+        ("random torques", lambda t: RANDOM_TORQUES[t], False),
+        ("tripod gait", lambda t: tripod_gait(t, 0.02), True),
+    ],
+)
+def test_walked_threshold_separates_standing_and_random_torques_from_a_gait(name, policy, walks):
+    """:data:`WALKED_MIN_DISTANCE_M` against whole episodes: standing and random torques stay an
+    order of magnitude below it, the scripted tripod gait clearly above it (its docstring)."""
+    env = gym.make(ENV_ID)
+    env.reset(seed=7)
+    distance = sum(i["distance_m"] for i in run_episode(env, policy))
+    assert walked(distance) == walks
+    if walks:
+        assert distance > 1.5 * WALKED_MIN_DISTANCE_M, f"{name}: {distance:.3f} m"
+    else:
+        assert abs(distance) < 0.2 * WALKED_MIN_DISTANCE_M, f"{name}: {distance:.3f} m"
+
+
+def test_walked_is_the_documented_threshold_and_checks_its_input():
+    assert WALKED_MIN_DISTANCE_M == 1.0
+    assert walked(1.0) and not walked(0.999) and walked(0.5, min_distance_m=0.5)
+    for bad in ({"distance_m_total": math.nan}, {"distance_m_total": "2"}, {"min_distance_m": 0}):
+        with pytest.raises(ValueError, match="walked: (distance_m_total|min_distance_m)"):
+            walked(**{"distance_m_total": 2.0, **bad})
+
+
+def test_random_initial_yaw_turns_the_start_and_keeps_the_rest():
+    """Off: every episode faces +x. On: the yaw is drawn from the env's seed (reproducible,
+    spread over the circle), the hinges' jitter is the same as without it, and the robot
+    walks head first whichever way it faces."""
+    default = gym.make(ENV_ID)
+    plain, _ = default.reset(seed=3)
+    assert yaw_of(default.unwrapped.physics.data.qpos) == 0.0
+    env = gym.make(ENV_ID, random_initial_yaw=True)
+    qpos = env.unwrapped.physics.data.qpos
+    yaws = []
+    for seed in range(8):
+        obs, _ = env.reset(seed=seed)
+        yaws.append(yaw_of(qpos))
+        if seed == 3:
+            np.testing.assert_array_equal(obs[:48], plain[:48])
+            env.reset(seed=3)
+            assert yaw_of(qpos) == yaws[-1]
+    assert np.ptp(np.cos(yaws)) > 1.0 and np.ptp(np.sin(yaws)) > 1.0
+    env.reset(seed=5)
+    start = qpos[0:2].copy()
+    infos = run_episode(env, lambda t: tripod_gait(t, 0.02), steps=250)
+    heading = np.array([math.cos(yaws[5]), math.sin(yaws[5])])
+    assert sum(i["distance_m"] for i in infos) > 0.3
+    assert float((qpos[0:2] - start) @ heading) > 0.3
 
 
 def test_flipped_start_terminates():
@@ -192,7 +360,7 @@ def test_reward_terms_sum_exactly_and_alpha_scales_only_the_energy_term():
             assert sum(terms.values()) == reward
             clipped = np.clip(action, -1.0, 1.0).astype(np.float32).astype(np.float64)
             assert terms["energy"] == -alpha * float(clipped @ clipped)
-            assert np.float32(terms["forward"]) == obs[66]
+            assert terms["forward"] == info["x_velocity"]
             runs[alpha].append((obs, reward, terms))
     for (obs0, _, terms0), (obs3, _, terms3), (obs1, _, terms1) in zip(*runs.values(), strict=True):
         np.testing.assert_array_equal(obs0, obs3)
@@ -217,6 +385,7 @@ def test_reward_terms_sum_exactly_and_alpha_scales_only_the_energy_term():
         ({"upright_threshold": -1.5}, "upright_threshold"),
         ({"reset_noise_scale": -0.01}, "reset_noise_scale"),
         ({"reset_noise_scale": math.inf}, "reset_noise_scale"),
+        ({"random_initial_yaw": 1}, "random_initial_yaw"),
         ({"width": 0}, "width"),
         ({"height": 2.5}, "height"),
     ],
@@ -257,32 +426,26 @@ def test_info_keys_and_cot_of_a_scripted_walk_match_mujoco():
     env.reset(seed=0)
     model, data = env.unwrapped.physics.model.ptr, env.unwrapped.physics.data.ptr
     dofs = [model.joint(name).dofadr[0] for name in ACTUATED_JOINTS]
-    torso = model.body("torso").id
     dt = model.opt.timestep * N_SUBSTEPS
     mass = float(np.sum(model.body_mass))
-    start_x = float(data.xpos[torso, 0])
-    energy_j, infos = 0.0, []
+    energy_j, travelled, infos = 0.0, 0.0, []
     for t in range(150):
-        x_before = float(data.xpos[torso, 0])
+        qpos_before = data.qpos[0:7].copy()
         _, _, _, _, info = env.step(tripod_gait(t, dt))
         power = float(np.sum(np.abs(data.qfrc_actuator[dofs] * data.qvel[dofs])))
         assert info["power_w"] == pytest.approx(power, rel=1e-9, abs=1e-12)
         assert info["power_w"] == env.unwrapped.physics.actuator_power()
-        assert info["distance_m"] == pytest.approx(data.xpos[torso, 0] - x_before, abs=1e-12)
+        progress = heading_progress(qpos_before, data.qpos[0:7])
+        assert info["distance_m"] == pytest.approx(progress, rel=1e-9, abs=1e-15)
+        travelled += progress
         assert info["x_velocity"] == pytest.approx(info["distance_m"] / dt, rel=1e-12)
         assert info["total_mass_kg"] == mass
         assert info["clipped_actions"] == 0 and info["sim_unstable"] is False
         energy_j += power * dt
         infos.append(info)
-    travelled = float(data.xpos[torso, 0]) - start_x
     assert travelled > 0.1
     expected = energy_j / (mass * 9.81 * travelled)
-    cot = cost_of_transport(
-        [i["power_w"] for i in infos],
-        [i["distance_m"] for i in infos],
-        infos[0]["total_mass_kg"],
-        env.unwrapped.dt,
-    )
+    cot = episode_cot(env, infos)
     assert cot == pytest.approx(expected, rel=1e-9)
     assert 0.1 < cot < 50.0
 
