@@ -14,7 +14,7 @@ from .checkpoints import (
 from .coding import PopulationDecoder, PopulationEncoder
 from .inference import policy_fn
 from .neurons import IF, CurrentLIF, NonFiringLIF
-from .nir_export import export_nir, to_nir
+from .nir_export import export_nir, export_sddpg_nir, sddpg_to_nir, to_nir
 from .policies import (
     DnnPPOPolicy,
     DnnSACPolicy,
@@ -35,7 +35,7 @@ from .registry import (
     register_agent,
     save_model,
 )
-from .sddpg import SddpgActor, export_sddpg_nir, sddpg_to_nir
+from .sddpg import SddpgActor
 from .snn_policies import DnnA2CPolicy, RateSnnA2CPolicy, RateSnnTD3Policy, SddpgPolicy
 from .surrogate import SURROGATES, Surrogate, make_surrogate
 

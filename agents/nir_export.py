@@ -1,10 +1,12 @@
 """Export a trained spiking network to NIR (the Neuromorphic Intermediate Representation,
 package ``nir``), the format Lava (Loihi), SpiNNaker2, snnTorch and others read.
 
-:func:`to_nir` takes a :class:`.popsan.PopSanActor` (below), a :class:`.rate_snn.RateSNN`
-(:func:`rate_snn_to_nir`) or a :class:`.sddpg.SddpgActor` (:func:`.sddpg.sddpg_to_nir`).
+:func:`to_nir` (and :func:`export_nir`, which also writes the file) takes a
+:class:`.popsan.PopSanActor` (:func:`popsan_to_nir`), a :class:`.sddpg.SddpgActor`
+(:func:`sddpg_to_nir`) or a :class:`.rate_snn.RateSNN` (:func:`rate_snn_to_nir`). All NIR
+export lives in this module.
 
-PopSanActor. Graph (node names in quotes, one edge after the other)::
+PopSanActor (:func:`popsan_to_nir`). Graph (node names in quotes, one edge after the other)::
 
     "input" (Input, obs_dim * enc_pop encoder spikes per step)
       -> "fc0" (Affine) -> "lif0" (CubaLIF) -> "fc1" (Affine) -> "lif1" (CubaLIF) -> ...
@@ -21,9 +23,20 @@ exactly when::
     tau_mem = dt / (1 - dv)     r    = tau_mem / dt = 1 / (1 - dv)
     v_leak = 0   v_threshold = vth   v_reset = 0 (PopSAN zeroes the membrane after a spike)
 
-Assumptions: ``0 <= dc < 1`` and ``0 <= dv < 1`` (finite time constants); a reader simulates
-with the same ``dt`` (stored in the metadata; only the ratios ``dt / tau`` matter), runs
-``timesteps`` steps per inference from zero state, and thresholds strictly (``v > vth``).
+Assumptions: ``0 <= dc < 1`` and ``0 <= dv < 1`` (finite time constants); a reader runs
+``timesteps`` steps per inference from zero state and thresholds strictly (``v > vth``).
+
+The Euler step ``dt``. Only the ratios ``dt / tau`` define the network, so ``dt`` scales the
+time constants and nothing else, but a reader must simulate with the ``dt`` the constants were
+exported for. ``dt`` is stored in the metadata, yet not every reader looks there: snnTorch's
+``import_from_nir`` (snnTorch 1.0) fixes ``dt = 1e-4`` and ignores the metadata, and refuses a
+``CubaLIF`` whose ``r`` is not ``tau_mem / 1e-4``. The default, :data:`DEFAULT_DT` = ``1e-4``,
+is therefore snnTorch's: the default PopSAN and SDDPG graphs import as
+``snn.Synaptic(alpha=dc, beta=dv, threshold=vth, reset_mechanism="zero", reset_delay=False)``
+layers that reproduce the actor's spikes exactly (tested with the real importer). The rate
+SNNs' graphs are valid NIR for a reader that follows the node definitions, but snnTorch 1.0's
+importer does not read them: it has no mapping for ``CubaLI`` (the readout) and turns ``IF``
+into a leaky neuron (``snn.Leaky(beta=0.9)``, only for ``r = 1``).
 
 Encoder and decoder. PopSAN's population encoder (Gaussian receptive fields and the regular
 spike generator ``v += A; s = v > 0.999; v -= 0.999 s``) has no NIR primitive; on Loihi it ran
@@ -33,6 +46,12 @@ enc_pop]``, ``encoder_threshold``, ``encoder_spikes``). The decoder is an ``Affi
 applied to the output spikes at every step: since it is affine, the mean of its outputs over
 the ``timesteps`` steps equals the decoder applied to the firing rates, and the action is
 ``tanh`` of that mean (metadata ``readout``).
+
+SddpgActor (:func:`sddpg_to_nir`). The spiking core as PopSAN's (``Affine`` -> ``CubaLIF``
+per layer, the same time-constant mapping); the signed-rate encoder has no NIR primitive (it
+runs on the host), so the graph starts at its spike channels and the encoder's scales and
+signs travel in the metadata; the rate decoder is an ``Affine`` node ``2 I, -1`` applied to
+the output spikes at every step, whose mean over the ``T`` steps is the action.
 
 RateSNN (:func:`rate_snn_to_nir`). Graph::
 
@@ -61,22 +80,21 @@ from __future__ import annotations
 
 from itertools import pairwise
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import nir
 import numpy as np
 import torch
+from torch import nn
 
 from .neurons import IF, CurrentLIF, NonFiringLIF
 from .popsan import PopSanActor
 from .rate_coding import LinearIFEncoder, PoissonEncoder
 from .rate_snn import RateSNN
+from .sddpg import SddpgActor
 
-if TYPE_CHECKING:  # sddpg imports this module
-    from .sddpg import SddpgActor
-
-DEFAULT_DT = 1e-3
-"""Euler step (s) the exported time constants refer to; only ``dt / tau`` matters."""
+DEFAULT_DT = 1e-4
+"""Euler step (s) the exported time constants refer to: snnTorch's importer's fixed ``dt``
+(module docstring); only ``dt / tau`` matters."""
 
 
 def cuba_lif_parameters(dc: float, dv: float, dt: float = DEFAULT_DT) -> dict[str, float]:
@@ -98,38 +116,44 @@ def cuba_lif_parameters(dc: float, dv: float, dt: float = DEFAULT_DT) -> dict[st
 
 
 def to_nir(net: PopSanActor | RateSNN | SddpgActor, dt: float = DEFAULT_DT) -> nir.NIRGraph:
-    """The NIR graph of ``net`` (module docstring): a PopSanActor's spiking core and decoder,
-    :func:`rate_snn_to_nir` of a RateSNN, :func:`.sddpg.sddpg_to_nir` of an SddpgActor.
+    """The NIR graph of ``net``: :func:`popsan_to_nir`, :func:`sddpg_to_nir` or
+    :func:`rate_snn_to_nir` by its type.
 
     Raises:
         ValueError: another kind of network, or one these functions refuse.
     """
-    from .sddpg import SddpgActor, sddpg_to_nir  # here: sddpg imports this module
-
-    if isinstance(net, RateSNN):
-        return rate_snn_to_nir(net, dt)
+    if isinstance(net, PopSanActor):
+        return popsan_to_nir(net, dt)
     if isinstance(net, SddpgActor):
         return sddpg_to_nir(net, dt)
-    if not isinstance(net, PopSanActor):
-        raise ValueError(
-            f"to_nir exports a PopSanActor, RateSNN or SddpgActor, got {type(net).__name__}"
-        )
-    actor = net
-    nodes: dict[str, nir.NIRNode] = {
-        "input": nir.Input(input_type={"input": np.array([actor.layers[0].in_features])})
-    }
-    for i, (layer, neuron) in enumerate(zip(actor.layers, actor.neurons, strict=True)):
-        weight = _array(layer.weight)
-        nodes[f"fc{i}"] = nir.Affine(weight=weight, bias=_array(layer.bias))
-        nodes[f"lif{i}"] = _cuba_lif(neuron, layer.out_features, weight.dtype, dt)
+    if isinstance(net, RateSNN):
+        return rate_snn_to_nir(net, dt)
+    raise ValueError(
+        f"to_nir exports a PopSanActor, RateSNN or SddpgActor, got {type(net).__name__}"
+    )
+
+
+def popsan_to_nir(actor: PopSanActor, dt: float = DEFAULT_DT) -> nir.NIRGraph:
+    """The NIR graph of a :class:`.popsan.PopSanActor` (module docstring)::
+
+        "input" -> "fc0" (Affine) -> "lif0" (CubaLIF) -> ... -> "decoder" (Affine) -> "output"
+
+    Metadata: ``dt``, ``timesteps``, ``encoder_mean``, ``encoder_std``, ``encoder_threshold``,
+    ``encoder_spikes``, ``readout``.
+
+    Raises:
+        ValueError: ``actor`` is not a PopSanActor, or its decays have no finite NIR time
+            constant.
+    """
+    if not isinstance(actor, PopSanActor):
+        raise ValueError(f"popsan_to_nir exports a PopSanActor, got {type(actor).__name__}")
+    nodes = _input_node(actor.layers[0].in_features) | _lif_chain(actor.layers, actor.neurons, dt)
     decoder = actor.decoder
     weight = _array(decoder.weight)
     block = np.zeros((decoder.act_dim, decoder.act_dim * decoder.pop), dtype=weight.dtype)
     for k in range(decoder.act_dim):
         block[k, k * decoder.pop : (k + 1) * decoder.pop] = weight[k]
     nodes["decoder"] = nir.Affine(weight=block, bias=_array(decoder.bias))
-    nodes["output"] = nir.Output(output_type={"output": np.array([decoder.act_dim])})
-    names = list(nodes)
     encoder = actor.encoder
     metadata = {
         "source": "snn_bench.agents.PopSanActor (Tang et al., CoRL 2020)",
@@ -141,7 +165,44 @@ def to_nir(net: PopSanActor | RateSNN | SddpgActor, dt: float = DEFAULT_DT) -> n
         "encoder_spikes": encoder.spikes,
         "readout": "action = tanh(mean over timesteps of the output node)",
     }
-    return nir.NIRGraph(nodes=nodes, edges=list(pairwise(names)), metadata=metadata)
+    return _graph(nodes, decoder.act_dim, metadata)
+
+
+def sddpg_to_nir(actor: SddpgActor, dt: float = DEFAULT_DT) -> nir.NIRGraph:
+    """The NIR graph of a :class:`.sddpg.SddpgActor` (module docstring)::
+
+        "input" (24 spike channels) -> "fc0" (Affine) -> "lif0" (CubaLIF) -> ... -> "lif3"
+          -> "decoder" (Affine: 2 x spikes - 1) -> "output" (2)
+
+    Metadata: ``dt``, ``timesteps``, ``encoder_scales``, ``encoder_signed`` (per observation),
+    ``encoder_channels`` (``[observation index, sign]`` per input channel), ``readout``.
+
+    Raises:
+        ValueError: ``actor`` is not an :class:`.sddpg.SddpgActor`, or its decays have no
+            finite NIR time constant.
+    """
+    if not isinstance(actor, SddpgActor):
+        raise ValueError(f"sddpg_to_nir exports an SddpgActor, got {type(actor).__name__}")
+    encoder = actor.encoder
+    nodes = _input_node(encoder.channels) | _lif_chain(actor.layers, actor.neurons, dt)
+    dtype = nodes["fc0"].weight.dtype
+    decoder = actor.decoder
+    nodes["decoder"] = nir.Affine(
+        weight=decoder.scale * np.eye(actor.act_dim, dtype=dtype),
+        bias=np.full(actor.act_dim, decoder.offset, dtype=dtype),
+    )
+    gain = _array(encoder.gain)
+    channels = np.stack([_array(encoder.source), np.sign(gain).astype(np.int64)], axis=1)
+    metadata = {
+        "source": "snn_bench.agents.SddpgActor (Tang et al., IROS 2020)",
+        "dt": float(dt),
+        "timesteps": int(actor.timesteps),
+        "encoder_scales": np.array(encoder.scales),
+        "encoder_signed": np.array(encoder.signed),
+        "encoder_channels": channels,
+        "readout": "action = mean over timesteps of the output node",
+    }
+    return _graph(nodes, actor.act_dim, metadata)
 
 
 def rate_snn_to_nir(net: RateSNN, dt: float = DEFAULT_DT) -> nir.NIRGraph:
@@ -173,9 +234,7 @@ def rate_snn_to_nir(net: RateSNN, dt: float = DEFAULT_DT) -> nir.NIRGraph:
     layers = net.connection_layers()
     dtype = layers[0].weight.detach().cpu().numpy().dtype
     readout = _cuba_li(net.readout, net.out_features, dtype, dt)
-    nodes: dict[str, nir.NIRNode] = {
-        "input": nir.Input(input_type={"input": np.array([net.in_features])})
-    }
+    nodes = _input_node(net.in_features)
     for i, layer in enumerate(layers):
         nodes[f"fc{i}"] = nir.Affine(weight=_array(layer.weight), bias=_array(layer.bias))
         if i < len(neurons):
@@ -186,7 +245,6 @@ def rate_snn_to_nir(net: RateSNN, dt: float = DEFAULT_DT) -> nir.NIRGraph:
                 v_reset=np.zeros((n,), dtype=dtype),
             )
     nodes["readout"] = readout
-    nodes["output"] = nir.Output(output_type={"output": np.array([net.out_features])})
     metadata = {
         "source": "snn_bench.agents.rate_snn.RateSNN",
         "dt": float(dt),
@@ -201,11 +259,31 @@ def rate_snn_to_nir(net: RateSNN, dt: float = DEFAULT_DT) -> nir.NIRGraph:
         metadata["encoder_high"] = (low + 1.0 / encoder.inv_range.double()).numpy().copy()
     else:
         metadata["input"] = "the raw input x, the same at every step"
-    return nir.NIRGraph(nodes=nodes, edges=list(pairwise(nodes)), metadata=metadata)
+    return _graph(nodes, net.out_features, metadata)
 
 
 def _array(t: torch.Tensor) -> np.ndarray:
     return t.detach().cpu().numpy().copy()
+
+
+def _input_node(size: int) -> dict[str, nir.NIRNode]:
+    return {"input": nir.Input(input_type={"input": np.array([size])})}
+
+
+def _lif_chain(layers: nn.ModuleList, neurons: nn.ModuleList, dt: float) -> dict[str, nir.NIRNode]:
+    """``"fc{i}"`` (Affine) and ``"lif{i}"`` (CubaLIF) for each ``Linear -> CurrentLIF``."""
+    nodes: dict[str, nir.NIRNode] = {}
+    for i, (layer, neuron) in enumerate(zip(layers, neurons, strict=True)):
+        weight = _array(layer.weight)
+        nodes[f"fc{i}"] = nir.Affine(weight=weight, bias=_array(layer.bias))
+        nodes[f"lif{i}"] = _cuba_lif(neuron, layer.out_features, weight.dtype, dt)
+    return nodes
+
+
+def _graph(nodes: dict[str, nir.NIRNode], out_size: int, metadata: dict) -> nir.NIRGraph:
+    """The chain ``nodes`` (in order) into an ``"output"`` node of ``out_size``."""
+    nodes = nodes | {"output": nir.Output(output_type={"output": np.array([out_size])})}
+    return nir.NIRGraph(nodes=nodes, edges=list(pairwise(nodes)), metadata=metadata)
 
 
 def _cuba_li(neuron: NonFiringLIF, n: int, dtype: np.dtype, dt: float) -> nir.CubaLI:
@@ -243,3 +321,10 @@ def export_nir(
     graph = to_nir(net, dt)
     nir.write(str(path), graph)
     return graph
+
+
+def export_sddpg_nir(actor: SddpgActor, path: str | Path, dt: float = DEFAULT_DT) -> nir.NIRGraph:
+    """:func:`export_nir` of an :class:`.sddpg.SddpgActor` (ValueError for anything else)."""
+    if not isinstance(actor, SddpgActor):
+        raise ValueError(f"export_sddpg_nir exports an SddpgActor, got {type(actor).__name__}")
+    return export_nir(actor, path, dt)

@@ -40,12 +40,7 @@ Time batching as in :mod:`.popsan`: every ``nn.Linear`` of :attr:`SddpgActor.lay
 once per inference, as a module, on the spikes of all ``T`` steps, ``[T * B, in]``, time-major;
 each neuron module runs its recurrence fused over time.
 
-NIR export (:func:`sddpg_to_nir`, :func:`export_sddpg_nir`): the spiking core as in
-:mod:`.nir_export` (``Affine`` -> ``CubaLIF`` per layer, the same time-constant mapping);
-the signed-rate encoder has no NIR primitive (it runs on the host), so the graph starts at
-its 24 spike channels and the encoder's scales and signs travel in the metadata; the rate
-decoder is an ``Affine`` node ``2 I, -1`` applied to the output spikes at every step, whose
-mean over the ``T`` steps is the action.
+NIR export: :func:`.nir_export.sddpg_to_nir`.
 """
 
 from __future__ import annotations
@@ -53,16 +48,12 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from itertools import pairwise
-from pathlib import Path
 
-import nir
-import numpy as np
 import torch
 from torch import nn
 
 from .common import check_input, check_sizes, run_layers
 from .neurons import CurrentLIF
-from .nir_export import DEFAULT_DT, _cuba_lif
 from .rate_coding import RateDecoder, SignedRateEncoder
 from .surrogate import Surrogate
 
@@ -144,58 +135,3 @@ class SddpgActor(nn.Module):
 
     def extra_repr(self) -> str:
         return f"obs_dim={self.obs_dim}, act_dim={self.act_dim}, timesteps={self.timesteps}"
-
-
-def sddpg_to_nir(actor: SddpgActor, dt: float = DEFAULT_DT) -> nir.NIRGraph:
-    """The NIR graph of ``actor`` (module docstring)::
-
-        "input" (24 spike channels) -> "fc0" (Affine) -> "lif0" (CubaLIF) -> ... -> "lif3"
-          -> "decoder" (Affine: 2 x spikes - 1) -> "output" (2)
-
-    Metadata: ``dt``, ``timesteps``, ``encoder_scales``, ``encoder_signed`` (per observation),
-    ``encoder_channels`` (``[observation index, sign]`` per input channel), ``readout``.
-
-    Raises:
-        ValueError: ``actor`` is not an :class:`SddpgActor`, or its decays have no finite
-            NIR time constant.
-    """
-    if not isinstance(actor, SddpgActor):
-        raise ValueError(f"sddpg_to_nir exports an SddpgActor, got {type(actor).__name__}")
-
-    def array(t: torch.Tensor) -> np.ndarray:
-        return t.detach().cpu().numpy().copy()
-
-    encoder = actor.encoder
-    nodes: dict[str, nir.NIRNode] = {
-        "input": nir.Input(input_type={"input": np.array([encoder.channels])})
-    }
-    for i, (layer, neuron) in enumerate(zip(actor.layers, actor.neurons, strict=True)):
-        weight = array(layer.weight)
-        nodes[f"fc{i}"] = nir.Affine(weight=weight, bias=array(layer.bias))
-        nodes[f"lif{i}"] = _cuba_lif(neuron, layer.out_features, weight.dtype, dt)
-    dtype = nodes["fc0"].weight.dtype
-    decoder = actor.decoder
-    nodes["decoder"] = nir.Affine(
-        weight=decoder.scale * np.eye(actor.act_dim, dtype=dtype),
-        bias=np.full(actor.act_dim, decoder.offset, dtype=dtype),
-    )
-    nodes["output"] = nir.Output(output_type={"output": np.array([actor.act_dim])})
-    gain = array(encoder.gain)
-    channels = np.stack([array(encoder.source), np.sign(gain).astype(np.int64)], axis=1)
-    metadata = {
-        "source": "snn_bench.agents.sddpg.SddpgActor (Tang et al., IROS 2020)",
-        "dt": float(dt),
-        "timesteps": int(actor.timesteps),
-        "encoder_scales": np.array(encoder.scales),
-        "encoder_signed": np.array(encoder.signed),
-        "encoder_channels": channels,
-        "readout": "action = mean over timesteps of the output node",
-    }
-    return nir.NIRGraph(nodes=nodes, edges=list(pairwise(nodes)), metadata=metadata)
-
-
-def export_sddpg_nir(actor: SddpgActor, path: str | Path, dt: float = DEFAULT_DT) -> nir.NIRGraph:
-    """Write :func:`sddpg_to_nir` of ``actor`` to ``path`` (``nir.write``, HDF5) and return it."""
-    graph = sddpg_to_nir(actor, dt)
-    nir.write(str(path), graph)
-    return graph

@@ -12,9 +12,11 @@ from __future__ import annotations
 import nir
 import numpy as np
 import pytest
+import snntorch.utils
 import torch
-from snn_bench.agents import PopSanActor, export_nir, to_nir
-from snn_bench.agents.nir_export import cuba_lif_parameters
+from snn_bench.agents import PopSanActor, SddpgActor, export_nir, to_nir
+from snn_bench.agents.nir_export import DEFAULT_DT, cuba_lif_parameters
+from snntorch.import_nir import import_from_nir
 
 
 @pytest.fixture
@@ -114,6 +116,65 @@ def test_graph_read_back_acts_like_the_actor(actor, tmp_path):
     outputs = _simulate(graph, spikes)
     actions = np.tanh(outputs.mean(axis=0))
     np.testing.assert_allclose(actions, expected, rtol=0, atol=1e-12)
+
+
+def _snntorch_steps(graph: nir.NIRGraph, spikes: torch.Tensor, lif_layers: int) -> tuple:
+    """snnTorch's ``import_from_nir`` of ``graph`` run on ``spikes`` ``[T, batch, n]``: the
+    spikes of each ``lif{i}`` ``[T, batch, out]`` and the output ``[T, batch, out]``."""
+    net = import_from_nir(graph)
+    seen: dict[int, list[torch.Tensor]] = {i: [] for i in range(lif_layers)}
+    for i in range(lif_layers):
+        getattr(net, f"lif{i}").register_forward_hook(
+            lambda m, args, out, i=i: seen[i].append(out.detach().clone())
+        )
+    snntorch.utils.reset(net)
+    with torch.no_grad():
+        outputs = torch.stack([net(x)[0] for x in spikes])
+    return [torch.stack(seen[i]) for i in range(lif_layers)], outputs
+
+
+def _per_step_spikes(actor: torch.nn.Module, obs: torch.Tensor) -> list[torch.Tensor]:
+    spikes: list[torch.Tensor] = []
+    hooks = [n.register_forward_hook(lambda m, a, out: spikes.append(out)) for n in actor.neurons]
+    with torch.no_grad():
+        actor(obs)
+    for hook in hooks:
+        hook.remove()
+    return spikes
+
+
+def test_snntorch_reads_the_default_popsan_export_exactly(tmp_path):
+    torch.manual_seed(0)
+    actor = PopSanActor(3, 2, enc_pop=4, dec_pop=5, hidden=(32, 16))
+    export_nir(actor, tmp_path / "popsan.nir")  # default dt
+    graph = nir.read(tmp_path / "popsan.nir")
+    assert float(graph.metadata["dt"]) == DEFAULT_DT == 1e-4
+    obs = torch.randn(32, 3)
+    with torch.no_grad():
+        inputs, expected = actor.encoder(obs), actor(obs)
+    reference = _per_step_spikes(actor, obs)
+    spikes, outputs = _snntorch_steps(graph, inputs, len(actor.neurons))
+    for ours, theirs in zip(reference, spikes, strict=True):
+        assert 0 < ours.mean() < 1 and torch.equal(ours, theirs)  # every spike, every step
+    torch.testing.assert_close(torch.tanh(outputs.mean(0)), expected, rtol=0, atol=1e-6)
+
+
+def test_snntorch_reads_the_default_sddpg_export_exactly():
+    torch.manual_seed(0)
+    actor = SddpgActor(hidden=(64, 64, 64), output_bias=0.26)
+    obs = torch.rand(32, 22)
+    torch.manual_seed(1)
+    inputs = actor.encoder(obs)
+    torch.manual_seed(1)
+    reference = _per_step_spikes(actor, obs)
+    torch.manual_seed(1)
+    with torch.no_grad():
+        expected = actor(obs)
+    spikes, outputs = _snntorch_steps(to_nir(actor), inputs, len(actor.neurons))
+    for ours, theirs in zip(reference, spikes, strict=True):
+        assert torch.equal(ours, theirs)
+    assert 0 < reference[-1].mean() < 1
+    torch.testing.assert_close(outputs.mean(0), expected, rtol=0, atol=1e-6)
 
 
 def test_mapping_and_errors():

@@ -12,10 +12,9 @@ import nir
 import numpy as np
 import pytest
 import torch
-from snn_bench.agents import SddpgActor, export_nir, to_nir
+from snn_bench.agents import RateSNN, SddpgActor, export_nir, sddpg_to_nir, to_nir
 from snn_bench.agents.nir_export import rate_snn_to_nir
-from snn_bench.agents.rate_snn import SIZES, RateSNN
-from snn_bench.agents.sddpg import sddpg_to_nir
+from snn_bench.agents.rate_snn import SIZES
 from test_nir_export import _simulate
 
 LOW, HIGH = [-1.0, -1.0, -8.0], [1.0, 1.0, 8.0]
