@@ -1,18 +1,8 @@
 """Reference spiking agents and DNN baselines (installed as ``snn_bench.agents``)."""
 
 from . import snn_agents  # noqa: F401  (registers sddpg, ddpg-nav, snn-td3-*, snn-a2c-*, a2c)
-from .checkpoints import (
-    NavDdpgActor,
-    PublishedDdpgPolicy,
-    PublishedPolicy,
-    PublishedPopSanPolicy,
-    PublishedSddpgPolicy,
-    load_published_ddpg,
-    load_published_popsan,
-    load_published_sddpg,
-)
-from .coding import PopulationDecoder, PopulationEncoder
 from .inference import policy_fn
+from .nav_ddpg import NavDdpgActor
 from .neurons import IF, CurrentLIF, NonFiringLIF
 from .nir_export import export_nir, export_sddpg_nir, sddpg_to_nir, to_nir
 from .policies import (
@@ -24,6 +14,16 @@ from .policies import (
     PopSanTD3Policy,
 )
 from .popsan import PopSanActor
+from .population import PopulationDecoder, PopulationEncoder
+from .published import (
+    PublishedDdpgPolicy,
+    PublishedPolicy,
+    PublishedPopSanPolicy,
+    PublishedSddpgPolicy,
+    load_published_ddpg,
+    load_published_popsan,
+    load_published_sddpg,
+)
 from .rate_coding import LinearIFEncoder, PoissonEncoder, RateDecoder, SignedRateEncoder
 from .rate_snn import RateSNN
 from .registry import (

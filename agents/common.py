@@ -1,9 +1,13 @@
-"""Helpers shared by the rate-coded and SDDPG networks: input validation (a bad observation
-never reaches a network) and the time-batched feed-forward pass."""
+"""What the spiking networks share: input validation at their public boundary (a bad
+observation never reaches a network), argument checks and the time-batched feed-forward pass."""
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
+
+import numpy as np
 import torch
+from torch import nn
 
 
 def check_input(x: torch.Tensor, size: int, dtype: torch.dtype, who: str) -> bool:
@@ -23,9 +27,16 @@ def check_input(x: torch.Tensor, size: int, dtype: torch.dtype, who: str) -> boo
         raise ValueError(
             f"{who}: observation shape {tuple(x.shape)}, expected ({size},) or (batch, {size})"
         )
-    if not bool(torch.isfinite(x).all()):
+    if not _all_finite(x):
         raise ValueError(f"{who}: observation holds non-finite values (NaN or inf)")
     return x.dim() == 2
+
+
+def _all_finite(x: torch.Tensor) -> bool:
+    """Whether every element is finite (NumPy on the CPU: one fast call for small inputs)."""
+    if x.device.type == "cpu" and x.dtype in (torch.float32, torch.float64):
+        return bool(np.isfinite(x.detach().numpy()).all())
+    return bool(torch.isfinite(x).all())
 
 
 def check_positive_int(value: int, name: str, who: str) -> int:
@@ -35,7 +46,7 @@ def check_positive_int(value: int, name: str, who: str) -> int:
     return value
 
 
-def check_sizes(sizes, name: str, who: str) -> tuple[int, ...]:
+def check_sizes(sizes: Iterable[int], name: str, who: str) -> tuple[int, ...]:
     """A non-empty tuple of positive ints (layer widths), else ValueError."""
     sizes = tuple(sizes)
     if not sizes:
@@ -45,7 +56,9 @@ def check_sizes(sizes, name: str, who: str) -> tuple[int, ...]:
     return sizes
 
 
-def run_layers(spikes: torch.Tensor, layers, neurons) -> torch.Tensor:
+def run_layers(
+    spikes: torch.Tensor, layers: Iterable[nn.Linear], neurons: Iterable[nn.Module]
+) -> torch.Tensor:
     """Feed spikes ``[T, batch, n]`` through ``Linear -> neuron`` pairs, time-batched.
 
     Each ``nn.Linear`` of ``layers`` is called once, as a module, on the input of all ``T``
@@ -57,3 +70,47 @@ def run_layers(spikes: torch.Tensor, layers, neurons) -> torch.Tensor:
         current = layer(spikes.reshape(steps * spikes.shape[1], -1))
         spikes = neuron(current.view(steps, -1, layer.out_features))
     return spikes
+
+
+class CheckedNetwork(nn.Module):
+    """Base of the spiking networks a user calls directly (PopSAN, SDDPG, the rate SNNs).
+
+    ``net(x)`` validates ``x`` with :func:`check_input` (a ``torch.Tensor`` of the network's
+    dtype, shape ``(input_size,)`` or ``(batch, input_size)``, non-empty, finite; ValueError
+    naming the network and the problem otherwise) before anything runs, then computes
+    :meth:`forward_batch` on it as a batch and returns an unbatched output for an unbatched
+    input.
+
+    Inside a Stable-Baselines3 policy the check belongs to ``predict``, not to every training
+    forward pass (where it costs a host synchronisation on a GPU): the policies in
+    :mod:`.policies` set :attr:`check_inputs` to False on the networks they build and call
+    :meth:`check` on each observation batch that ``predict`` gets.
+
+    Subclasses define ``input_size``, ``layers`` (whose first ``nn.Linear`` gives the dtype)
+    and :meth:`forward_batch`.
+    """
+
+    check_inputs: bool = True
+    """Validate the input of every call (False inside an SB3 policy, which checks in predict)."""
+    input_size: int
+    layers: nn.ModuleList
+
+    def check(self, x: torch.Tensor) -> bool:
+        """Validate ``x`` (:func:`check_input`); True if it is batched."""
+        return check_input(x, self.input_size, self.layers[0].weight.dtype, type(self).__name__)
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        return self.per_sample(self.forward_batch, x)
+
+    def forward_batch(self, x: torch.Tensor) -> torch.Tensor:
+        """The network on a batch ``[batch, input_size]`` (no validation)."""
+        raise NotImplementedError
+
+    def per_sample(
+        self, batch_fn: Callable[[torch.Tensor], torch.Tensor], x: torch.Tensor
+    ) -> torch.Tensor:
+        """``batch_fn`` applied to ``x`` ``[input_size]`` or ``[batch, input_size]``, validated
+        first where :attr:`check_inputs` says so; the output unbatched for an unbatched ``x``."""
+        batched = self.check(x) if self.check_inputs else x.dim() == 2
+        out = batch_fn(x.reshape(-1, self.input_size))
+        return out if batched else out.view(out.shape[1:])

@@ -16,7 +16,7 @@ import numpy as np
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.policies import BasePolicy
 
-from .checkpoints import PublishedPolicy
+from .published import PublishedPolicy
 
 PolicyFn = Callable[[np.ndarray], np.ndarray]
 """One observation -> one action (numpy)."""

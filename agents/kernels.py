@@ -542,18 +542,22 @@ class _RegularSpikes(torch.autograd.Function):
         return ga, None, None, None
 
 
+def _bernoulli_forward(a, n_t, generator):
+    u = torch.rand((n_t, *a.shape), generator=generator, dtype=a.dtype, device=a.device)
+    return (u < a).to(a.dtype)
+
+
 class _BernoulliSpikes(torch.autograd.Function):
     @staticmethod
-    def forward(ctx, a, n_t):
-        u = torch.rand((n_t, *a.shape), dtype=a.dtype, device=a.device)
-        return (u < a).to(a.dtype)
+    def forward(ctx, a, n_t, generator):
+        return _bernoulli_forward(a, n_t, generator)
 
     @staticmethod
     def backward(ctx, gs):
         ga = gs[-1]
         for t in range(gs.shape[0] - 2, -1, -1):
             ga = ga + gs[t]
-        return ga, None
+        return ga, None, None
 
 
 def _gauss_torch(obs: torch.Tensor, mean: torch.Tensor, std: torch.Tensor) -> torch.Tensor:
@@ -640,10 +644,18 @@ def regular_spikes(
     return _regular_forward(a, timesteps, threshold, native)
 
 
-def bernoulli_spikes(a: torch.Tensor, timesteps: int) -> torch.Tensor:
-    """Independent Bernoulli(``a``) spikes at each of ``timesteps`` steps, ``[T, *shape]``
-    (torch's global random generator)."""
-    return _BernoulliSpikes.apply(a, timesteps)
+def bernoulli_spikes(
+    a: torch.Tensor, timesteps: int, generator: torch.Generator | None = None
+) -> torch.Tensor:
+    """Independent Bernoulli(``a``) spikes at each of ``timesteps`` steps, ``[T, *shape]`` in
+    ``a``'s dtype: ``s_t = 1 if u_t < a else 0`` with ``u_t ~ U[0, 1)`` drawn for all steps at
+    once from ``generator`` (None: torch's global generator). Straight-through gradient
+    ``ds_t/da = 1``: ``a`` gets the sum of its ``T`` spikes' gradients (last step first); the
+    spikes' values are exactly 0 and 1. The one Bernoulli spike generator of the package
+    (PopSAN's stochastic encoder and the rate encoders)."""
+    if _needs_graph(a):
+        return _BernoulliSpikes.apply(a, timesteps, generator)
+    return _bernoulli_forward(a, timesteps, generator)
 
 
 def gaussian_field(

@@ -23,16 +23,16 @@ import math
 from collections.abc import Sequence
 from itertools import pairwise
 
-import numpy as np
 import torch
 from torch import nn
 
-from .coding import PopulationDecoder, PopulationEncoder
+from .common import CheckedNetwork, check_sizes, run_layers
 from .neurons import CurrentLIF
+from .population import PopulationDecoder, PopulationEncoder
 from .surrogate import Surrogate
 
 
-class PopSanActor(nn.Module):
+class PopSanActor(CheckedNetwork):
     """The PopSAN deterministic actor: observation in, action in ``[-1, 1]`` out.
 
     Args:
@@ -41,18 +41,18 @@ class PopSanActor(nn.Module):
         hidden: sizes of the hidden LIF layers (Tang et al.: 256, 256).
         timesteps: ``T``, simulation steps per inference (Tang et al.: 5).
         encoder: ``"deterministic"`` (regular spikes, Tang et al.'s default) or
-            ``"stochastic"`` (Bernoulli), see :class:`.coding.PopulationEncoder`.
+            ``"stochastic"`` (Bernoulli), see :class:`.population.PopulationEncoder`.
         mean_range, std: the encoder's initial receptive fields (Tang et al.: ``(-3, 3)``,
             ``sqrt(0.15)``).
         dc, dv, vth, surrogate: the :class:`.neurons.CurrentLIF` of every layer (Tang et al.:
             0.5, 0.75, 0.5, rectangular).
 
     Attributes:
-        encoder: :class:`.coding.PopulationEncoder`, ``mean``/``std`` ``[obs_dim, enc_pop]``.
+        encoder: :class:`.population.PopulationEncoder`, ``mean``/``std`` ``[obs_dim, enc_pop]``.
         layers: ``nn.ModuleList`` of the ``nn.Linear`` connection layers in order,
             ``obs_dim * enc_pop -> hidden... -> act_dim * dec_pop``.
         neurons: ``nn.ModuleList`` of the :class:`.neurons.CurrentLIF` after each layer.
-        decoder: :class:`.coding.PopulationDecoder`, ``weight`` ``[act_dim, dec_pop]``,
+        decoder: :class:`.population.PopulationDecoder`, ``weight`` ``[act_dim, dec_pop]``,
             ``bias`` ``[act_dim]``.
         timesteps: ``T`` (read by operation counting).
 
@@ -63,7 +63,8 @@ class PopSanActor(nn.Module):
 
     Raises:
         ValueError: (on call) an observation that is not a tensor, has the wrong shape or
-            dtype, or holds NaN/inf; it never reaches the network.
+            dtype, or holds NaN/inf; it never reaches the network
+            (:class:`.common.CheckedNetwork`).
     """
 
     def __init__(
@@ -84,9 +85,7 @@ class PopSanActor(nn.Module):
         surrogate: str | Surrogate = "rectangular",
     ):
         super().__init__()
-        hidden = tuple(hidden)
-        if any(isinstance(h, bool) or not isinstance(h, int) or h < 1 for h in hidden):
-            raise ValueError(f"PopSanActor: hidden sizes must be positive ints, got {hidden!r}")
+        hidden = check_sizes(hidden, "hidden", "PopSanActor")
         self.obs_dim, self.act_dim, self.timesteps = obs_dim, act_dim, timesteps
         self.encoder = PopulationEncoder(
             obs_dim, enc_pop, timesteps, spikes=encoder, mean_range=mean_range, std=std
@@ -96,44 +95,21 @@ class PopSanActor(nn.Module):
         self.layers = nn.ModuleList(nn.Linear(a, b) for a, b in pairwise(sizes))
         self.neurons = nn.ModuleList(CurrentLIF(dc, dv, vth, surrogate) for _ in self.layers)
 
+    @property
+    def input_size(self) -> int:
+        return self.obs_dim
+
     def pre_tanh(self, obs: torch.Tensor) -> torch.Tensor:
         """The decoder output (before ``tanh``) for ``obs``; shapes as :meth:`forward`."""
-        batch = self._check_obs(obs)
-        spikes = self.encoder(obs.reshape(-1, self.obs_dim))
-        steps = self.timesteps
-        for layer, neuron in zip(self.layers, self.neurons, strict=True):
-            current = layer(spikes.view(steps * spikes.shape[1], -1))
-            spikes = neuron(current.view(steps, -1, layer.out_features))
-        out = self.decoder(spikes)
-        return out if batch else out.view(self.act_dim)
+        return self.per_sample(self.pre_tanh_batch, obs)
 
-    def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        return torch.tanh(self.pre_tanh(obs))
+    def pre_tanh_batch(self, obs: torch.Tensor) -> torch.Tensor:
+        """:meth:`pre_tanh` of a batch ``[batch, obs_dim]`` (no validation)."""
+        spikes = run_layers(self.encoder(obs), self.layers, self.neurons)
+        return self.decoder(spikes)
 
-    def _check_obs(self, obs: torch.Tensor) -> bool:
-        """Validate ``obs``; True if it is batched."""
-        if not isinstance(obs, torch.Tensor):
-            raise ValueError(f"PopSanActor: observation must be a torch.Tensor, got {type(obs)}")
-        dtype = self.layers[0].weight.dtype
-        if obs.dtype != dtype:
-            raise ValueError(
-                f"PopSanActor: observation dtype {obs.dtype} does not match the actor's {dtype}"
-            )
-        if obs.dim() not in (1, 2) or obs.shape[-1] != self.obs_dim or obs.numel() == 0:
-            raise ValueError(
-                f"PopSanActor: observation shape {tuple(obs.shape)}, expected "
-                f"({self.obs_dim},) or (batch, {self.obs_dim})"
-            )
-        if not _all_finite(obs):
-            raise ValueError("PopSanActor: observation holds non-finite values (NaN or inf)")
-        return obs.dim() == 2
+    def forward_batch(self, obs: torch.Tensor) -> torch.Tensor:
+        return torch.tanh(self.pre_tanh_batch(obs))
 
     def extra_repr(self) -> str:
         return f"obs_dim={self.obs_dim}, act_dim={self.act_dim}, timesteps={self.timesteps}"
-
-
-def _all_finite(x: torch.Tensor) -> bool:
-    """Whether every element is finite (NumPy on the CPU: one fast call for small inputs)."""
-    if x.device.type == "cpu" and x.dtype in (torch.float32, torch.float64):
-        return bool(np.isfinite(x.detach().numpy()).all())
-    return bool(torch.isfinite(x).all())

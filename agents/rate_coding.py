@@ -2,7 +2,8 @@
 
 Encoders (input ``[batch, n]``, output time-major spikes ``[T, batch, channels]``):
 
-* :class:`PoissonEncoder` (seed paper on arm reach, ``shared/spec/agents.md``): each input is
+* :class:`PoissonEncoder` (the seed paper on arm reach, "Spiking neural networks for robotic
+  arm reaching with reinforcement learning"): each input is
   normalised to ``[0, 1]`` with fixed bounds, ``x' = clip((x - low) / (high - low), 0, 1)``,
   and every timestep draws ``s_t ~ Bernoulli(x')`` independently.
 * :class:`SignedRateEncoder` (SDDPG, Tang et al., IROS 2020): each input is divided by a fixed
@@ -24,8 +25,8 @@ seeded evaluation call — makes them reproducible. With an int ``seed`` (or aft
 Gradients. An observation is data: it gets no gradient, only the weights downstream learn.
 An input that requires grad — the action a TD3/DDPG actor feeds a spiking critic, through
 which the actor learns — gets the straight-through estimate ``ds_t / dx' = 1`` for every
-step (as PopSAN's stochastic encoder), times the normalisation's derivative; the spikes'
-values stay exactly 0 and 1.
+step (:func:`.kernels.bernoulli_spikes`, as PopSAN's stochastic encoder), times the
+normalisation's derivative; the spikes' values stay exactly 0 and 1.
 
 Operation counting (``snn_bench.counting``): the Bernoulli encoders and the rate decoder carry
 ``op_role`` ``"encoder"``/``"decoder"`` (they run on the host, outside the spiking core, one
@@ -42,6 +43,7 @@ from collections.abc import Sequence
 import torch
 from torch import nn
 
+from . import kernels
 from .common import check_positive_int
 from .neurons import IF
 from .surrogate import Surrogate
@@ -50,9 +52,10 @@ from .surrogate import Surrogate
 class BernoulliEncoder(nn.Module):
     """Base of the Bernoulli (Poisson-rate) encoders: rates ``[batch, C]`` to spikes.
 
-    Subclasses define :meth:`rates`; ``forward(x)`` returns ``[T, batch, C]`` spikes
-    ``s_t = 1 if u_t < rate else 0`` with ``u_t ~ U[0, 1)`` drawn for all steps at once, in
-    the input's dtype. See the module docstring for the random streams.
+    Subclasses define :meth:`rates`; ``forward(x)`` returns ``[T, batch, C]`` spikes from
+    :func:`.kernels.bernoulli_spikes` (``s_t = 1 if u_t < rate else 0``, ``u_t ~ U[0, 1)``
+    drawn for all steps at once, in the input's dtype). See the module docstring for the
+    random streams and the gradient.
 
     Args:
         timesteps: ``T``, spike trains' length (read by operation counting).
@@ -99,17 +102,7 @@ class BernoulliEncoder(nn.Module):
 
     def forward(self, x: torch.Tensor) -> torch.Tensor:
         p = self.rates(x)
-        with torch.no_grad():
-            u = torch.rand(
-                (self.timesteps, *p.shape),
-                generator=self._generator(p.device),
-                dtype=p.dtype,
-                device=p.device,
-            )
-            spikes = (u < p).to(p.dtype)
-        if p.requires_grad:  # straight-through estimate ds_t/dp = 1; adds exact zeros
-            spikes = spikes + (p - p.detach())
-        return spikes
+        return kernels.bernoulli_spikes(p, self.timesteps, self._generator(p.device))
 
     def extra_repr(self) -> str:
         return f"channels={self.channels}, timesteps={self.timesteps}, seed={self.seed}"

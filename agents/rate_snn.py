@@ -35,7 +35,7 @@ from itertools import pairwise
 import torch
 from torch import nn
 
-from .common import check_input, check_positive_int, check_sizes, run_layers
+from .common import CheckedNetwork, check_positive_int, check_sizes, run_layers
 from .neurons import IF, NonFiringLIF
 from .rate_coding import LinearIFEncoder, PoissonEncoder
 from .surrogate import Surrogate
@@ -63,7 +63,7 @@ def check_variant(encoder: str, size: str, timesteps: int, who: str) -> tuple[in
     return SIZES[size]
 
 
-class RateSNN(nn.Module):
+class RateSNN(CheckedNetwork):
     """A rate-coded spiking MLP with a non-firing LIF readout (see the module docstring).
 
     Args:
@@ -144,12 +144,12 @@ class RateSNN(nn.Module):
         first = [self.encoder.linear] if isinstance(self.encoder, LinearIFEncoder) else []
         return [*first, *self.layers]
 
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        dtype = self.layers[0].weight.dtype
-        batched = check_input(x, self.in_features, dtype, "RateSNN")
-        spikes = self.encoder(x.view(-1, self.in_features))
-        out = run_layers(spikes, self.layers, [*self.neurons, self.readout])
-        return out if batched else out.view(self.out_features)
+    @property
+    def input_size(self) -> int:
+        return self.in_features
+
+    def forward_batch(self, x: torch.Tensor) -> torch.Tensor:
+        return run_layers(self.encoder(x), self.layers, [*self.neurons, self.readout])
 
     def extra_repr(self) -> str:
         return (

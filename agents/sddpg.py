@@ -52,7 +52,7 @@ from itertools import pairwise
 import torch
 from torch import nn
 
-from .common import check_input, check_sizes, run_layers
+from .common import CheckedNetwork, check_sizes, run_layers
 from .neurons import CurrentLIF
 from .rate_coding import RateDecoder, SignedRateEncoder
 from .surrogate import Surrogate
@@ -63,7 +63,7 @@ NAV_INPUT_SIGNED: tuple[bool, ...] = (True, False, False, True) + (False,) * 18
 """Which navigation observations are signed (``goal_dir`` and ``omega``): two channels each."""
 
 
-class SddpgActor(nn.Module):
+class SddpgActor(CheckedNetwork):
     """The SDDPG deterministic spiking actor: observation in, action in ``[-1, 1]`` out.
 
     Args:
@@ -92,7 +92,7 @@ class SddpgActor(nn.Module):
 
     Raises:
         ValueError: (on call) an observation that is not a tensor, has the wrong shape or dtype,
-            or holds NaN/inf; it never reaches the network.
+            or holds NaN/inf; it never reaches the network (:class:`.common.CheckedNetwork`).
     """
 
     def __init__(
@@ -124,14 +124,16 @@ class SddpgActor(nn.Module):
             with torch.no_grad():
                 self.layers[-1].bias.fill_(float(output_bias))
 
+    @property
+    def input_size(self) -> int:
+        return self.obs_dim
+
     def output_spikes(self, obs: torch.Tensor) -> torch.Tensor:
         """Spikes ``[T, batch, act_dim]`` of the output neurons for a batch ``obs``."""
         return run_layers(self.encoder(obs), self.layers, self.neurons)
 
-    def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        batched = check_input(obs, self.obs_dim, self.layers[0].weight.dtype, "SddpgActor")
-        out = self.decoder(self.output_spikes(obs.view(-1, self.obs_dim)))
-        return out if batched else out.view(self.act_dim)
+    def forward_batch(self, obs: torch.Tensor) -> torch.Tensor:
+        return self.decoder(self.output_spikes(obs))
 
     def extra_repr(self) -> str:
         return f"obs_dim={self.obs_dim}, act_dim={self.act_dim}, timesteps={self.timesteps}"

@@ -1,4 +1,4 @@
-"""Published-checkpoint loaders (``snn_bench.agents.checkpoints``) on synthetic files.
+"""Published-checkpoint loaders (``snn_bench.agents.published``) on synthetic files.
 
 The tests write files in exactly the authors' formats (the real ones cannot ship), load them,
 and compare the loaded policies with the published networks' forward passes, written out
@@ -25,7 +25,7 @@ from snn_bench.agents import (
     load_published_popsan,
     load_published_sddpg,
 )
-from snn_bench.agents.checkpoints import NumpyUnpickler, load_numpy_pickle
+from snn_bench.agents.published import NumpyUnpickler, load_numpy_pickle
 from stable_baselines3.common.evaluation import evaluate_policy
 from stable_baselines3.common.monitor import Monitor
 

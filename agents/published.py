@@ -14,7 +14,7 @@ and wraps it as a policy with Stable-Baselines3's ``predict``:
 * :func:`load_published_sddpg` (``sddpg_*_weights.p`` and ``sddpg_*_bias.p``) ->
   :class:`PublishedSddpgPolicy` around a :class:`.sddpg.SddpgActor`;
 * :func:`load_published_ddpg` (``ddpg.pt``) -> :class:`PublishedDdpgPolicy` around a
-  :class:`NavDdpgActor`, a plain torch MLP.
+  :class:`.nav_ddpg.NavDdpgActor`, a plain torch MLP.
 
 File formats (the authors' code: ``popsan_drl/popsan_td3/popsan.py``, ``test_td3_cpu.py``,
 ``replay_buffer_norm.py``; ``evaluation/eval_random_simulation/utility.py``,
@@ -82,6 +82,7 @@ import numpy as np
 import torch
 from torch import nn
 
+from .nav_ddpg import NAV_ACT_DIM, NAV_OBS_DIM, NavDdpgActor
 from .popsan import PopSanActor
 from .sddpg import NAV_INPUT_SCALES, NAV_INPUT_SIGNED, SddpgActor
 
@@ -93,10 +94,6 @@ POPSAN_NORM_CLIP = 3.0
 """PopSAN's observation clip after z-scoring (``test_td3_cpu.py``: ``norm_clip_limit=3``)."""
 POPSAN_NORM_EPS = float(np.finfo(np.float32).eps)
 """PopSAN's variance epsilon (``replay_buffer_norm.py``: ``np.finfo(np.float32).eps``)."""
-NAV_OBS_DIM = len(NAV_INPUT_SCALES)
-"""Size of the ``SnnBench/MaplessNav-*`` observation (22)."""
-NAV_ACT_DIM = 2
-"""Wheel commands ``[left, right]``."""
 SDDPG_CHANNELS = NAV_OBS_DIM + sum(NAV_INPUT_SIGNED)
 """Input channels of the SDDPG actor (24: ``goal_dir`` and ``omega`` take two each)."""
 SDDPG_LAYERS = 4
@@ -313,7 +310,7 @@ class PublishedPolicy(nn.Module):
 
     Attributes:
         actor: the network (:class:`.popsan.PopSanActor`, :class:`.sddpg.SddpgActor` or
-            :class:`NavDdpgActor`) holding the published weights.
+            :class:`.nav_ddpg.NavDdpgActor`) holding the published weights.
         obs_dim, act_dim: observation and action sizes.
     """
 
@@ -391,36 +388,6 @@ class PublishedSddpgPolicy(PublishedPolicy):
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
         return self.actor(obs.to(torch.float32))
-
-
-class NavDdpgActor(nn.Module):
-    """The SDDPG paper's DDPG actor (Tang et al., IROS 2020): a plain MLP.
-
-    ``fc1 .. fc4`` (``nn.Linear``, ``in_dim -> h1 -> h2 -> h3 -> act_dim``, the authors'
-    256, 256, 256), ReLU between them and a sigmoid on the output, so ``actor(x)`` is in
-    ``(0, 1)``: the authors' wheel command. Input: the rescaled navigation observation
-    (:class:`PublishedDdpgPolicy` rescales it). The parameter names are the authors', so their
-    ``state_dict`` loads with ``load_state_dict``.
-    """
-
-    def __init__(
-        self,
-        in_dim: int = NAV_OBS_DIM,
-        act_dim: int = NAV_ACT_DIM,
-        hidden: tuple[int, int, int] = (256, 256, 256),
-    ):
-        super().__init__()
-        h1, h2, h3 = hidden
-        self.fc1 = nn.Linear(in_dim, h1)
-        self.fc2 = nn.Linear(h1, h2)
-        self.fc3 = nn.Linear(h2, h3)
-        self.fc4 = nn.Linear(h3, act_dim)
-
-    def forward(self, x: torch.Tensor) -> torch.Tensor:
-        x = torch.relu(self.fc1(x))
-        x = torch.relu(self.fc2(x))
-        x = torch.relu(self.fc3(x))
-        return torch.sigmoid(self.fc4(x))
 
 
 class PublishedDdpgPolicy(PublishedPolicy):
@@ -564,8 +531,8 @@ def load_published_ddpg(model_path: PathLike) -> PublishedDdpgPolicy:
     """Load the SDDPG paper's published DDPG actor (``ddpg.pt``).
 
     Returns:
-        A :class:`PublishedDdpgPolicy` whose ``actor`` is a :class:`NavDdpgActor` with the
-        published weights; the hidden widths come from the file.
+        A :class:`PublishedDdpgPolicy` whose ``actor`` is a :class:`.nav_ddpg.NavDdpgActor`
+        with the published weights; the hidden widths come from the file.
 
     Raises:
         ValueError: a refused or unreadable file, a missing or unexpected key, a wrong shape or

@@ -14,6 +14,7 @@ import torch
 from torch import nn
 
 from . import kernels
+from .common import check_positive_int
 
 SPIKE_MODES = ("deterministic", "stochastic")
 
@@ -31,9 +32,10 @@ class PopulationEncoder(nn.Module):
 
         v += A;  s = v > threshold;  v -= threshold * s        (threshold 0.999)
 
-    or ``"stochastic"``: ``s_t ~ Bernoulli(A)`` independently at every step (torch's global
+    or ``"stochastic"``: ``s_t ~ Bernoulli(A)`` independently at every step
+    (:func:`.kernels.bernoulli_spikes`, the rate encoders' generator, from torch's global
     random generator, so seeding torch makes it reproducible). Both pass gradients straight
-    through the spike (``ds/dv = 1``, resp. ``ds/dA = 1``), so ``mean`` and ``std`` learn.
+    through the spike (``ds/dv = 1``, resp. ``ds_t/dA = 1``), so ``mean`` and ``std`` learn.
 
     Initialisation (Tang et al.): means evenly spaced over ``mean_range`` = ``(-3, 3)``
     (endpoints included; the middle for ``pop = 1``), ``std = sqrt(0.15)``. Observations are
@@ -58,7 +60,7 @@ class PopulationEncoder(nn.Module):
     ):
         super().__init__()
         for name, value in (("obs_dim", obs_dim), ("pop", pop), ("timesteps", timesteps)):
-            _check_positive_int(value, name, "PopulationEncoder")
+            check_positive_int(value, name, "PopulationEncoder")
         if spikes not in SPIKE_MODES:
             raise ValueError(
                 f"PopulationEncoder: spikes must be one of {SPIKE_MODES}, got {spikes!r}"
@@ -111,8 +113,8 @@ class PopulationDecoder(nn.Module):
 
     def __init__(self, act_dim: int, pop: int = 10):
         super().__init__()
-        _check_positive_int(act_dim, "act_dim", "PopulationDecoder")
-        _check_positive_int(pop, "pop", "PopulationDecoder")
+        check_positive_int(act_dim, "act_dim", "PopulationDecoder")
+        check_positive_int(pop, "pop", "PopulationDecoder")
         self.act_dim, self.pop = act_dim, pop
         bound = 1.0 / math.sqrt(pop)
         self.weight = nn.Parameter(torch.empty(act_dim, pop).uniform_(-bound, bound))
@@ -128,8 +130,3 @@ class PopulationDecoder(nn.Module):
 
     def extra_repr(self) -> str:
         return f"act_dim={self.act_dim}, pop={self.pop}"
-
-
-def _check_positive_int(value: int, name: str, who: str) -> None:
-    if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-        raise ValueError(f"{who}: {name} must be a positive int, got {value!r}")
