@@ -579,17 +579,26 @@ def test_popsan_runs_in_half_cheetah(popsan):
 
 @pytest.mark.parametrize("agent", ["sddpg", "ddpg"])
 def test_navigation_policies_run_in_the_test_world(request, agent):
+    """A published navigation policy drives the test world: its actions are valid, the robot
+    drives the path its wheel commands give (``v`` = mean of the two wheel speeds, each
+    command mapped from [-1, 1] onto [0.05, 0.5] m/s, for 0.1 s a step; a colliding step stops
+    early), and the episode ends by the 60-step limit or by a collision or success."""
     policy = request.getfixturevalue(agent)
     env = gym.make("SnnBench/MaplessNav-Test-v0", max_episode_steps=60)
     torch.manual_seed(0)
     obs, info = env.reset(options={"pair": 0})
-    done, steps = False, 0
+    done, steps, path = False, 0, 0.0
     while not done:
         action, _ = policy.predict(obs)
         assert env.action_space.contains(action)
         obs, reward, terminated, truncated, info = env.step(action)
         done, steps = terminated or truncated, steps + 1
-    assert info["path_m"] > 0 and steps <= 60
+        path += float(np.mean(0.05 + (action.astype(np.float64) + 1.0) / 2.0 * 0.45)) * 0.1
+        if info["collision"]:
+            assert info["path_m"] <= path + 1e-9
+        else:
+            assert info["path_m"] == pytest.approx(path, rel=1e-9)
+    assert (truncated and steps == 60) or info["collision"] or info["is_success"]
     env.close()
 
 
