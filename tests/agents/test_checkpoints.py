@@ -565,15 +565,20 @@ def test_predict_rejects_bad_observations(popsan, ddpg):
 
 
 def test_popsan_runs_in_half_cheetah(popsan):
+    """The published PopSAN policy drives ``SnnBench/HalfCheetah-v0`` through SB3's
+    ``evaluate_policy`` (deterministic: the same return every time), and on the env's own
+    observations along a rollout acts exactly as the authors' network written out above."""
     env = Monitor(gym.make("SnnBench/HalfCheetah-v0", max_episode_steps=40))
     mean, std = evaluate_policy(popsan, env, n_eval_episodes=1, deterministic=True)
     assert np.isfinite(mean) and std == 0.0
+    state, stats = popsan_state(), mean_var()
     obs, _ = env.reset(seed=0)
     for _ in range(20):
         action, _ = popsan.predict(obs)
-        assert env.action_space.contains(action)
-        obs, _, _, _, info = env.step(action)
-        assert info["clipped_actions"] == 0
+        assert action.shape == (ACT,) and action.dtype == np.float32
+        expected, _ = published_popsan(state, stats, obs[None])
+        np.testing.assert_allclose(action, expected[0].numpy(), atol=1e-5)
+        obs, _, _, _, _ = env.step(action)
     env.close()
 
 
