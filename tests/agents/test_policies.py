@@ -41,13 +41,28 @@ def _tiny(name: str) -> dict:
     return {"learning_starts": 32, "batch_size": 32, "policy_kwargs": SMALL}
 
 
+def _actor_and_critic(model) -> tuple[torch.nn.Module, torch.nn.Module]:
+    """The networks of ``model``'s policy that act and that evaluate."""
+    policy = model.policy
+    if isinstance(model, PPO):
+        return policy.action_net, policy.value_net
+    return policy.actor, policy.critic
+
+
 @pytest.mark.parametrize("name", OWN)
 def test_learn_128_steps(name):
+    """A smoke test of SB3's training loop with each agent: ``learn(128)`` takes exactly 128
+    env steps and its gradient steps change both the actor and the critic (learning itself
+    is tested in ``test_learning.py``)."""
     model = make_model(name, "Pendulum-v1", seed=0, **_tiny(name))
+    before = [[p.detach().clone() for p in net.parameters()] for net in _actor_and_critic(model)]
     model.learn(128)
-    assert model.num_timesteps >= 128
+    assert model.num_timesteps == 128
+    for old, net in zip(before, _actor_and_critic(model), strict=True):
+        changed = [not torch.equal(a, b) for a, b in zip(old, net.parameters(), strict=True)]
+        assert any(changed), f"no parameter of {type(net).__name__} changed"
     action, _ = model.predict(np.zeros(3, dtype=np.float32), deterministic=True)
-    assert action.shape == (1,) and np.all(np.abs(action) <= 2.0)
+    assert action.shape == (1,) and action.dtype == np.float32
 
 
 CASES = [
@@ -177,8 +192,7 @@ def test_ppo_heads():
     obs = torch.randn(5, 3)
     with torch.no_grad():
         dist = policy.get_distribution(obs)
-        assert torch.equal(dist.distribution.mean, policy.action_net(obs))
-        assert bool((dist.distribution.mean.abs() <= 1).all())
+        assert torch.equal(dist.distribution.mean, policy.action_net.pre_tanh(obs).tanh())
     baseline = PPO(DnnPPOPolicy, env, seed=0)
     assert torch.equal(baseline.policy.log_std.detach(), torch.full((1,), -0.5))
     critic = ("mlp_extractor.value_net", "value_net")

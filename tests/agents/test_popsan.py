@@ -84,12 +84,15 @@ def test_decoder_weighted_rates():
     assert dec.count_ops((spikes,), out) == 4
 
 
-def test_actions_in_range_batched_and_single():
+def test_actions_batched_and_single():
+    """The action is ``tanh`` of the decoder output, depends on the observation, and a single
+    observation gives exactly its row of the batched result."""
     torch.manual_seed(0)
     actor = PopSanActor(5, 3)
     obs = 2 * torch.randn(8, 5)
     out = actor(obs)
-    assert out.shape == (8, 3) and bool((out.abs() <= 1).all())
+    assert out.shape == (8, 3)
+    assert len(torch.unique(out[:, 0])) > 1, "the same action for every observation"
     assert torch.equal(actor(obs[2]), out[2])
     assert torch.equal(actor.pre_tanh(obs).tanh(), out)
 
