@@ -12,6 +12,10 @@ from __future__ import annotations
 import numpy as np
 from gymnasium import spaces
 
+_REAL_KINDS = "fiu"
+"""NumPy dtype kinds an action may have: floating point, signed and unsigned integers (never
+bool, complex, text, bytes, objects or dates, which NumPy would otherwise convert)."""
+
 
 def validate_action(env_name: str, action, space: spaces.Box) -> tuple[np.ndarray, int]:
     """Check ``action`` against the Box ``space`` and clip it.
@@ -26,14 +30,21 @@ def validate_action(env_name: str, action, space: spaces.Box) -> tuple[np.ndarra
         and how many elements had to be clipped.
 
     Raises:
-        ValueError: the action cannot be read as numbers, has the wrong shape, or holds NaN/inf.
+        ValueError: the action is not an array of real numbers (e.g. text, even numeric text,
+            bool, complex or objects), has the wrong shape, or holds NaN/inf.
     """
     try:
-        arr = np.asarray(action, dtype=np.float64)
+        arr = np.asarray(action)
     except (TypeError, ValueError) as exc:
         raise ValueError(
             f"{env_name}: action must be numeric with shape {space.shape}, got {action!r} ({exc})"
         ) from None
+    if arr.dtype.kind not in _REAL_KINDS:
+        raise ValueError(
+            f"{env_name}: action dtype {arr.dtype} is not a real number type (float or int), "
+            f"got {action!r}"
+        )
+    arr = arr.astype(np.float64, copy=False)
     if arr.shape != space.shape:
         raise ValueError(f"{env_name}: action has shape {arr.shape}, expected {space.shape}")
     if not np.all(np.isfinite(arr)):

@@ -6,6 +6,7 @@ the moment it is registered.
 
 from __future__ import annotations
 
+import copy
 import os
 import pickle
 import re
@@ -15,7 +16,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium.utils.env_checker import check_env as gym_check_env
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, find, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
@@ -63,23 +64,13 @@ def _assert_equal(a, b, path="info"):
         assert a == b, f"{path}: {a!r} != {b!r}"
 
 
-def _rollout(env: gym.Env, seed: int, steps: int, bad_actions_every: int = 0):
-    """Reset with ``seed`` and step with seeded random actions, resetting when an episode ends.
-
-    With ``bad_actions_every > 0`` a rejected (NaN) action is tried before every such step;
-    the trajectory must be the same as without.
-    """
+def _rollout(env: gym.Env, seed: int, steps: int):
+    """Reset with ``seed`` and step with seeded random actions, resetting when an episode ends."""
     rng = np.random.default_rng(seed)
     obs, info = env.reset(seed=seed)
     record = [(obs, info)]
-    for t in range(steps):
-        action = rng.uniform(-1.0, 1.0, env.action_space.shape).astype(np.float32)
-        if bad_actions_every and t % bad_actions_every == 0:
-            bad = action.copy()
-            bad[0] = np.nan
-            with pytest.raises(ValueError):
-                env.step(bad)
-        step = env.step(action)
+    for _ in range(steps):
+        step = env.step(rng.uniform(-1.0, 1.0, env.action_space.shape).astype(np.float32))
         record.append(step)
         if step[2] or step[3]:
             record.append(env.reset())
@@ -124,12 +115,6 @@ def test_seeded_rollouts_are_identical(env_id):
     first = _rollout(gym.make(env_id), seed=7, steps=ROLLOUT_STEPS)
     second = _rollout(gym.make(env_id), seed=7, steps=ROLLOUT_STEPS)
     _assert_equal(first, second, "rollout")
-
-
-def test_rejected_actions_leave_no_trace(env_id):
-    clean = _rollout(gym.make(env_id), seed=3, steps=20)
-    with_bad = _rollout(gym.make(env_id), seed=3, steps=20, bad_actions_every=3)
-    _assert_equal(clean, with_bad, "rollout")
 
 
 def test_pickle_round_trip(env_id):
@@ -196,20 +181,79 @@ def test_render_modes(env_id, mode):
         assert frame.dtype == np.uint8 and frame.shape[-1] == 3
 
 
-@pytest.mark.parametrize("problem", ["too_long", "too_short", "nan", "inf", "text"])
-def test_bad_actions_raise_a_clear_value_error(env_id, problem):
+_PROBLEMS = {
+    "nan": "non-finite",
+    "inf": "non-finite",
+    "too_long": "shape",
+    "too_short": "shape",
+    "extra_axis": "shape",
+    "scalar": "shape",
+    "bool": "dtype",
+    "complex": "dtype",
+    "text": "dtype",
+    "numeric_text": "dtype",
+    "none": "dtype",
+    "ragged": "numeric",
+}
+"""Each kind of bad action and the word its ``ValueError`` message must contain."""
+
+
+def _bad_action(kind: str, valid: np.ndarray, draw) -> object:
+    """A bad action of ``kind`` built around the valid action ``valid`` (1-D, float32);
+    ``draw`` draws from a Hypothesis strategy (where the bad kind has free choices)."""
+    n = valid.size
+    if kind in ("nan", "inf"):
+        bad = valid.astype(draw(st.sampled_from([np.float32, np.float64])))
+        where = draw(st.lists(st.integers(0, n - 1), min_size=1, max_size=n, unique=True))
+        signs = np.array([1.0, -1.0])[draw(st.lists(st.integers(0, 1), min_size=len(where)))]
+        bad[where] = np.nan if kind == "nan" else np.inf * signs[: len(where)]
+        return bad
+    if kind == "too_long":
+        return np.concatenate([valid, np.zeros(draw(st.integers(1, 3)), dtype=valid.dtype)])
+    if kind == "too_short":
+        return valid[: draw(st.integers(0, n - 1))]
+    if kind == "extra_axis":
+        return valid[None] if draw(st.booleans()) else valid[:, None]
+    if kind == "scalar":
+        return valid[0] if draw(st.booleans()) else float(valid[0])
+    if kind == "bool":
+        return valid > 0
+    if kind == "complex":
+        return valid + 1j * draw(st.floats(-1.0, 1.0, width=32))
+    if kind == "text":
+        return np.array(draw(st.lists(st.text(max_size=5), min_size=n, max_size=n)))
+    if kind == "numeric_text":
+        return valid.astype(str)
+    if kind == "none":
+        return None
+    return [*valid[:-1].tolist(), [float(valid[-1])] * 2]  # ragged
+
+
+def _simplest(strategy: st.SearchStrategy):
+    """The simplest value of ``strategy`` (what Hypothesis shrinks towards)."""
+    return find(strategy, lambda _: True)
+
+
+@pytest.mark.parametrize("kind", sorted(_PROBLEMS))
+def test_bad_actions_raise_a_clear_value_error(env_id, kind):
+    """Every kind of bad action, with its simplest choices, raises a ``ValueError`` whose
+    message starts with the env id and names the problem."""
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    valid = np.full(env.action_space.shape, 0.5, dtype=np.float32)
+    bad = _bad_action(kind, valid, _simplest)
+    with pytest.raises(ValueError, match=rf"^{re.escape(env_id)}: .*{_PROBLEMS[kind]}"):
+        env.step(bad)
+    env.close()
+
+
+def test_integer_and_list_actions_are_accepted(env_id):
+    """Real numbers in any integer or float dtype, or a plain list, are valid actions."""
     env = gym.make(env_id)
     env.reset(seed=0)
     n = env.action_space.shape[0]
-    bad = {
-        "too_long": np.zeros(n + 1, dtype=np.float32),
-        "too_short": np.zeros(max(n - 1, 0), dtype=np.float32),
-        "nan": np.full(n, np.nan, dtype=np.float32),
-        "inf": np.full(n, np.inf, dtype=np.float32),
-        "text": np.array(["left"] * n),
-    }[problem]
-    with pytest.raises(ValueError, match=env_id.split("/")[-1]):
-        env.step(bad)
+    for action in (np.zeros(n, dtype=np.int64), np.ones(n, dtype=np.uint8), [0.25] * n):
+        assert np.all(np.isfinite(env.step(action)[0]))
     env.close()
 
 
@@ -222,29 +266,71 @@ def test_out_of_range_actions_are_clipped_and_counted(env_id):
     env.close()
 
 
-_FUZZ_ENVS: dict[str, gym.Env] = {}
+FUZZ_EXAMPLES = 200
+FUZZ_STEPS = 50
+_FUZZ_PAIRS: dict[str, tuple[gym.Env, gym.Env]] = {}
+
+
+def _valid_actions(shape: tuple[int, ...]) -> st.SearchStrategy:
+    """Valid actions: float32 arrays (mostly in range, some far out, which get clipped),
+    float64 arrays and plain lists of floats, and small integer arrays."""
+    in_range = st.floats(-1.0, 1.0, width=32)
+    anywhere = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False, width=32)
+    floats = arrays(np.float32, shape, elements=st.one_of(in_range, anywhere))
+    return st.one_of(
+        floats,
+        floats.map(lambda a: a.astype(np.float64)),
+        floats.map(lambda a: a.tolist()),
+        arrays(np.int64, shape, elements=st.integers(-2, 2)),
+    )
 
 
 @settings(
-    max_examples=100,
+    max_examples=FUZZ_EXAMPLES,
     deadline=None,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
 @given(data=st.data())
-def test_fuzzed_actions_never_crash(env_id, data):
-    """100 examples x up to 50 actions each: thousands of fuzzed actions per env."""
-    if env_id not in _FUZZ_ENVS:
-        _FUZZ_ENVS[env_id] = gym.make(env_id)
-    env = _FUZZ_ENVS[env_id]
-    shape = env.action_space.shape
-    elements = st.floats(-1e6, 1e6, allow_nan=False, allow_infinity=False, width=32)
-    actions = data.draw(
-        st.lists(arrays(np.float32, shape, elements=elements), min_size=1, max_size=50)
-    )
-    env.reset(seed=data.draw(st.integers(0, 2**31 - 1)))
-    for action in actions:
-        obs, reward, terminated, truncated, info = env.step(action)
-        assert env.observation_space.contains(obs) or info.get("sim_unstable")
+def test_fuzzed_bad_actions_are_rejected_and_leave_no_trace(env_id, data):
+    """Hypothesis interleaves valid actions with bad ones of every kind in ``_PROBLEMS`` (NaN
+    and +-inf at any elements, wrong shapes, wrong dtypes, text, None, ragged lists). Each bad
+    action raises a ``ValueError`` naming the env and the problem, and the fuzzed env's
+    trajectory (observations, rewards, flags, infos, resets) equals, bit for bit, that of a
+    clean twin env fed only the valid actions; every valid step's reward is finite and its
+    observation in the space (or the step flagged ``sim_unstable``).
+
+    Per env and CI run: ``FUZZ_EXAMPLES`` x ``FUZZ_STEPS`` = 10,000 valid actions, with a bad
+    one before about every second of them (about 5,000 bad actions). Measured for all 13 envs
+    together: 3 minutes of CPU time (7.4 minutes wall on the shared 2-core machine under the
+    load of other jobs), which the 30-minute CI budget allows.
+    """
+    if env_id not in _FUZZ_PAIRS:
+        _FUZZ_PAIRS[env_id] = (gym.make(env_id), gym.make(env_id))
+    fuzzed, twin = _FUZZ_PAIRS[env_id]
+    try:
+        _fuzz_episode(env_id, fuzzed, twin, data)
+    except BaseException:
+        del _FUZZ_PAIRS[env_id]  # the pair may have diverged: the next example gets a new one
+        raise
+
+
+def _fuzz_episode(env_id: str, fuzzed: gym.Env, twin: gym.Env, data) -> None:
+    seed = data.draw(st.integers(0, 2**31 - 1), label="seed")
+    _assert_equal(fuzzed.reset(seed=seed), twin.reset(seed=seed), "reset")
+    shape = fuzzed.action_space.shape
+    valid_actions = _valid_actions(shape)
+    for t in range(FUZZ_STEPS):
+        action = data.draw(valid_actions, label=f"action {t}")
+        if data.draw(st.booleans(), label=f"bad before {t}"):
+            kind = data.draw(st.sampled_from(sorted(_PROBLEMS)), label=f"kind {t}")
+            base = np.asarray(action, dtype=np.float32).reshape(shape)
+            bad = _bad_action(kind, base, data.draw)
+            with pytest.raises(ValueError, match=rf"^{re.escape(env_id)}: .*{_PROBLEMS[kind]}"):
+                fuzzed.step(bad)
+        step = fuzzed.step(action)
+        _assert_equal(step, twin.step(copy.deepcopy(action)), f"step {t}")
+        obs, reward, terminated, truncated, info = step
+        assert fuzzed.observation_space.contains(obs) or info.get("sim_unstable")
         assert np.isfinite(reward)
         if terminated or truncated:
-            env.reset()
+            _assert_equal(fuzzed.reset(), twin.reset(), f"reset after step {t}")
