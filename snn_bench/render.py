@@ -1,0 +1,762 @@
+"""Pages from leaderboard files: ``leaderboard.md`` (tables per suite) and one self-contained
+``index.html`` (the same tables and the plots of ``shared/spec/harness.md``, "Leaderboard
+JSON"), written by ``python -m snn_bench.leaderboard render``.
+
+The HTML page has no script and fetches nothing: every plot is an inline SVG drawn with
+matplotlib (a bare :class:`matplotlib.figure.Figure`, no pyplot and no GUI backend; text as
+paths, dense scatters rasterised into the SVG as PNG data). Measured rows and the papers'
+published rows sit in separate tables and are drawn apart (published: hollow or hatched marks,
+dashed lines, or their own panel). A plot whose data is absent is not drawn: the page says
+why in its place.
+
+Plots, per leaderboard file
+    - learning curves: evaluation reward (mean +- std across seeds) against steps, one panel per
+      env (id and kwargs), from ``metrics.learning_curve``;
+    - reward against energy per inference (log scale), SNN and DNN points, one panel per env;
+      spiking agents at the ``loihi`` profile, DNN agents at ``cpu`` (else the first profile
+      the entry has); published energies without a reward are drawn as vertical dashed lines;
+    - cost of transport against ``env_kwargs.alpha`` and reward without survival against alpha
+      (hexapod entries), measured beside the paper's Tables 1-2 (x at zero: did not walk);
+    - success rates on the navigation and reach envs (bars; published hatched);
+    - centre-of-mass phase portraits (torso height against its vertical velocity) and a PCA of
+      the observations, of the encoder's spikes before training and after, from the cells'
+      trace files.
+
+Trace files
+    An entry's optional ``trace`` names a JSON file (relative to its leaderboard file's folder,
+    or absolute) with any of: ``torso_height`` and ``torso_vertical_velocity`` (numbers per
+    step, one evaluation episode of the hexapod); ``observations`` (per step, the raw
+    observation vector), ``encoder_spikes`` (per step, the trained encoder's spike output,
+    flattened) and ``encoder_spikes_untrained`` (the same through the untrained encoder). A
+    missing or unreadable trace is named in the plot's note and skipped.
+"""
+
+from __future__ import annotations
+
+import html
+import io
+import json
+import math
+import re
+from collections import defaultdict
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+from matplotlib.ticker import NullFormatter
+
+from . import leaderboard
+
+HEXAPOD_ENV_ID = "SnnBench/Hexapod-v0"
+SUCCESS_ENV_PREFIXES = ("SnnBench/MaplessNav-", "SnnBench/ArmReach")
+"""Env ids whose success rates are plotted (navigation and reach)."""
+SNN_PROFILE = "loihi"
+DNN_PROFILE = "cpu"
+MARKDOWN_NAME = "leaderboard.md"
+HTML_NAME = "index.html"
+MAX_PANELS = 12
+MAX_PCA_CELLS = 4
+MAX_POINTS = 2000
+"""Trace series longer than this are subsampled evenly for drawing."""
+
+_SNN_COLOR = "tab:orange"
+_DNN_COLOR = "tab:blue"
+_NAMESPACE = "SnnBench/"
+
+
+@dataclass(frozen=True)
+class Board:
+    """One leaderboard file and its validated content."""
+
+    path: Path
+    data: dict
+
+    @property
+    def anchor(self) -> str:
+        """An HTML id prefix from the file name."""
+        return re.sub(r"[^A-Za-z0-9_-]", "-", self.path.stem)
+
+    def rows(self, source: str) -> list[dict]:
+        """The entries of one source, by env id, env kwargs (numbers by value), agent, budget."""
+        return sorted(
+            (e for e in self.data["entries"] if e["source"] == source), key=_display_order
+        )
+
+
+def _display_order(entry: Mapping) -> tuple:
+    kwargs = tuple(
+        (k, (0, float(v), "") if isinstance(v, int | float) else (1, 0.0, json.dumps(v)))
+        for k, v in sorted(entry["env_kwargs"].items())
+    )
+    return entry["env_id"], kwargs, _agent_label(entry), entry["budget"]
+
+
+@dataclass(frozen=True)
+class Plot:
+    """One figure of the page: its SVG, or the reason it was not drawn."""
+
+    id: str
+    title: str
+    svg: str | None
+    note: str | None = None
+
+
+def render(paths: Sequence[str | Path], out_dir: str | Path) -> tuple[Path, Path]:
+    """Write ``leaderboard.md`` and ``index.html`` for the leaderboard files ``paths`` into
+    ``out_dir`` (created if missing); return their paths.
+
+    Raises:
+        LeaderboardError: a file is missing, not JSON or schema-invalid.
+    """
+    boards = [Board(Path(p), leaderboard.load(p)) for p in paths]
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    markdown_path, html_path = out / MARKDOWN_NAME, out / HTML_NAME
+    leaderboard.write_atomic(markdown_path, markdown(boards))
+    leaderboard.write_atomic(html_path, html_page(boards, [plots(b) for b in boards]))
+    return markdown_path, html_path
+
+
+# Tables ------------------------------------------------------------------------------------
+
+_MEASURED_HEADER = (
+    "env",
+    "agent",
+    "SNN",
+    "budget",
+    "steps",
+    "seeds",
+    "reward",
+    "success",
+    "CoT",
+    "reward w/o survival",
+    "8-bit reward",
+    "energy / inference",
+    "run",
+)
+_PUBLISHED_HEADER = (
+    "env",
+    "agent",
+    "SNN",
+    "budget",
+    "steps",
+    "reward w/o survival",
+    "success",
+    "distance",
+    "CoT",
+    "walked",
+    "energy / inference",
+    "source",
+)
+
+
+def _cell_columns(e: Mapping) -> list[str]:
+    """The columns both tables start with: env, agent, SNN, budget, steps."""
+    return [
+        _env_label(e),
+        _agent_label(e),
+        "yes" if e["spiking"] else "no",
+        e["budget"],
+        _count(e["steps"]),
+    ]
+
+
+def _measured_table(entries: Sequence[dict]) -> list[list[str]]:
+    return [
+        [
+            *_cell_columns(e),
+            " ".join(str(s) for s in e["seeds"]),
+            _aggregate(e["metrics"]["reward"]),
+            _aggregate(e["metrics"]["success_rate"]),
+            _aggregate(e["metrics"]["cot"]),
+            _aggregate(e["metrics"]["reward_without_survival"]),
+            _aggregate(e["metrics"]["quantized_reward"]),
+            _energy_text(e, preferred_only=True),
+            e["run"] or "",
+        ]
+        for e in entries
+    ]
+
+
+def _published_table(entries: Sequence[dict], refs: Mapping[str, int]) -> list[list[str]]:
+    return [
+        [
+            *_cell_columns(e),
+            _aggregate(e["metrics"]["reward_without_survival"]),
+            _aggregate(e["metrics"]["success_rate"]),
+            _aggregate(e["metrics"]["distance_to_goal"]),
+            _aggregate(e["metrics"]["cot"]),
+            _walked(e["metrics"]["walked_rate"]),
+            _energy_text(e, preferred_only=False),
+            f"[{refs[e['citation']]}] {e['paper_table']}",
+        ]
+        for e in entries
+    ]
+
+
+def _references(entries: Iterable[dict]) -> dict[str, int]:
+    refs: dict[str, int] = {}
+    for e in entries:
+        refs.setdefault(e["citation"], len(refs) + 1)
+    return refs
+
+
+def markdown(boards: Sequence[Board]) -> str:
+    """The Markdown page: per leaderboard file, its measured and its published rows."""
+    lines = ["# snn-bench leaderboards", ""]
+    lines.append(
+        f"Plots: `{HTML_NAME}` beside this file. Published rows are the papers' "
+        "numbers (other simulators and budgets), not measurements of this package."
+    )
+    for board in boards:
+        data = board.data
+        lines += ["", f"## Suite `{data['suite']}` ({board.path.name})", ""]
+        lines.append(
+            f"Written {data['generated_at']}; budget of the last merge: `{data['budget']}`."
+        )
+        measured, published = board.rows("measured"), board.rows("published")
+        lines += ["", "### Measured", ""]
+        lines += (
+            _markdown_table(_MEASURED_HEADER, _measured_table(measured))
+            if measured
+            else ["No measured rows."]
+        )
+        if published:
+            refs = _references(published)
+            lines += ["", "### Published (from the papers)", ""]
+            lines += _markdown_table(_PUBLISHED_HEADER, _published_table(published, refs))
+            lines += [""] + [f"[{n}] {citation}" for citation, n in refs.items()]
+    return "\n".join(lines) + "\n"
+
+
+def _markdown_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> list[str]:
+    def line(cells: Sequence[str]) -> str:
+        return "| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |"
+
+    return [line(header), line(["---"] * len(header)), *(line(r) for r in rows)]
+
+
+def _html_table(header: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
+    body = "".join(
+        "<tr>" + "".join(f"<td>{html.escape(c)}</td>" for c in row) + "</tr>" for row in rows
+    )
+    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+_STYLE = """
+body { font-family: sans-serif; margin: 2em; color: #222; }
+table { border-collapse: collapse; font-size: 0.85em; margin-bottom: 1em; }
+th, td { border: 1px solid #bbb; padding: 0.2em 0.5em; text-align: left; vertical-align: top; }
+th { background: #eee; }
+figure.plot { margin: 1.5em 0; }
+figure.plot svg { max-width: 100%; height: auto; }
+p.note { color: #a33; }
+"""
+
+
+def html_page(boards: Sequence[Board], figures: Sequence[Sequence[Plot]]) -> str:
+    """The self-contained HTML page: per leaderboard file, its tables and ``figures``."""
+    parts = [
+        "<!DOCTYPE html>",
+        '<html lang="en"><head><meta charset="utf-8">',
+        "<title>snn-bench leaderboards</title>",
+        f"<style>{_STYLE}</style></head><body>",
+        "<h1>snn-bench leaderboards</h1>",
+        "<p>Published rows are the papers' numbers (other simulators and budgets), kept apart "
+        "from the measured rows and drawn as such.</p>",
+    ]
+    for board, plots_of_board in zip(boards, figures, strict=True):
+        data = board.data
+        parts.append(
+            f'<section id="{board.anchor}"><h2>Suite <code>{html.escape(data["suite"])}</code> '
+            f"({html.escape(board.path.name)})</h2>"
+            f"<p>Written {html.escape(data['generated_at'])}; budget of the last merge: "
+            f"<code>{html.escape(data['budget'])}</code>.</p>"
+        )
+        measured, published = board.rows("measured"), board.rows("published")
+        parts.append("<h3>Measured</h3>")
+        parts.append(
+            _html_table(_MEASURED_HEADER, _measured_table(measured))
+            if measured
+            else "<p>No measured rows.</p>"
+        )
+        if published:
+            refs = _references(published)
+            parts.append("<h3>Published (from the papers)</h3>")
+            parts.append(_html_table(_PUBLISHED_HEADER, _published_table(published, refs)))
+            parts.append("<ol>" + "".join(f"<li>{html.escape(c)}</li>" for c in refs) + "</ol>")
+        parts.append("<h3>Plots</h3>")
+        parts.extend(_html_figure(p) for p in plots_of_board)
+        parts.append("</section>")
+    parts.append("</body></html>")
+    return "\n".join(parts) + "\n"
+
+
+def _html_figure(plot: Plot) -> str:
+    title = f"<figcaption>{html.escape(plot.title)}</figcaption>"
+    note = f'<p class="note">{html.escape(plot.note)}</p>' if plot.note else ""
+    if plot.svg is None:
+        return f'<figure class="plot skipped" id="{plot.id}">{title}{note}</figure>'
+    return f'<figure class="plot" id="{plot.id}">{title}{plot.svg}{note}</figure>'
+
+
+# Formatting --------------------------------------------------------------------------------
+
+
+def _number(value: float) -> str:
+    return f"{value:.4g}"
+
+
+def _count(value: int | None) -> str:
+    return "" if value is None else f"{value:,}"
+
+
+def _aggregate(metric: Mapping | None) -> str:
+    if metric is None:
+        return ""
+    text = _number(metric["mean"])
+    return text if metric["std"] is None else f"{text} ± {_number(metric['std'])}"
+
+
+def _walked(metric: Mapping | None) -> str:
+    if metric is None:
+        return ""
+    return "yes" if metric["mean"] >= 1.0 else ("X" if metric["mean"] == 0.0 else "partly")
+
+
+def _joules(value: float) -> str:
+    for scale, unit in ((1.0, "J"), (1e-3, "mJ"), (1e-6, "uJ"), (1e-9, "nJ")):
+        if value >= scale:
+            return f"{value / scale:.3g} {unit}"
+    return f"{value / 1e-12:.3g} pJ"
+
+
+def _energy_text(entry: Mapping, *, preferred_only: bool) -> str:
+    if preferred_only:
+        point = _energy_point(entry)
+        return "" if point is None else f"{point[0]} {_joules(point[1])}"
+    return ", ".join(f"{name} {_joules(j)}" for name, j in entry["energy"].items())
+
+
+def _compact(kwargs: Mapping) -> str:
+    return json.dumps(kwargs, sort_keys=True, separators=(",", ":")) if kwargs else ""
+
+
+def _env_label(entry: Mapping) -> str:
+    name = entry["env_id"].removeprefix(_NAMESPACE)
+    kwargs = _compact(entry["env_kwargs"])
+    return f"{name} {kwargs}" if kwargs else name
+
+
+def _agent_label(entry: Mapping) -> str:
+    overrides = _compact(entry["agent_overrides"])
+    return f"{entry['agent']} {overrides}" if overrides else entry["agent"]
+
+
+def _leaves(kwargs: Mapping) -> list[str]:
+    items = []
+    for key, value in sorted(kwargs.items()):
+        if isinstance(value, Mapping):
+            items += _leaves(value)
+        else:
+            items.append(f"{key}={json.dumps(value)}".replace('"', ""))
+    return items
+
+
+def _series_label(entry: Mapping) -> str:
+    """A short label for plots: agent, its overrides' leaf values, and the budget (published:
+    ``paper`` and the steps)."""
+    label = " ".join([entry["agent"], *_leaves(entry["agent_overrides"])])
+    if entry["source"] == "published":
+        steps = entry["steps"]
+        return f"paper: {label}" + ("" if steps is None else f" ({steps // 1000}k steps)")
+    return f"{label} ({entry['budget']})"
+
+
+def _panel_title(entry: Mapping) -> str:
+    return " ".join([entry["env_id"].removeprefix(_NAMESPACE), *_leaves(entry["env_kwargs"])])
+
+
+def _energy_point(entry: Mapping) -> tuple[str, float] | None:
+    energy = entry["energy"]
+    preferred = SNN_PROFILE if entry["spiking"] else DNN_PROFILE
+    if preferred in energy:
+        return preferred, float(energy[preferred])
+    if energy:
+        name = sorted(energy)[0]
+        return name, float(energy[name])
+    return None
+
+
+# Figures -----------------------------------------------------------------------------------
+
+
+def plots(board: Board) -> list[Plot]:
+    """Every plot of one leaderboard file, drawn or with the reason it is not."""
+    makers: list[tuple[str, str, Callable[[Board], tuple[Figure | None, str | None]]]] = [
+        (
+            "learning-curves",
+            "Learning curves (evaluation reward, mean ± std across seeds)",
+            _learning_curves,
+        ),
+        ("reward-vs-energy", "Reward against energy per inference (SNN vs DNN)", _reward_vs_energy),
+        (
+            "cot-vs-alpha",
+            "Cost of transport against alpha (hexapod), beside the paper's Table 2",
+            _cot_vs_alpha,
+        ),
+        (
+            "reward-without-survival-vs-alpha",
+            "Reward without survival against alpha (hexapod), beside the paper's Table 1",
+            _rws_vs_alpha,
+        ),
+        ("success-rates", "Success rates on navigation and reach", _success_rates),
+        (
+            "com-phase-portraits",
+            "Centre-of-mass phase portraits (hexapod traces)",
+            _phase_portraits,
+        ),
+        (
+            "observation-pca",
+            "PCA of observations and encoder spikes (PopSAN traces)",
+            _observation_pca,
+        ),
+    ]
+    result = []
+    for name, title, maker in makers:
+        plot_id = f"{board.anchor}-{name}"
+        figure, note = maker(board)
+        svg = None if figure is None else _svg(figure, plot_id)
+        result.append(Plot(plot_id, title, svg, note))
+    return result
+
+
+def _svg(figure: Figure, salt: str) -> str:
+    buffer = io.StringIO()
+    with matplotlib.rc_context({"svg.hashsalt": salt, "svg.fonttype": "path"}):
+        figure.savefig(buffer, format="svg", bbox_inches="tight", metadata={"Date": None})
+    text = buffer.getvalue()
+    text = text[text.index("<svg") :]
+    return re.sub(r"<metadata>.*?</metadata>", "", text, flags=re.S)
+
+
+def _panels(
+    count: int, width: float = 4.5, height: float = 3.4, max_cols: int = 3
+) -> tuple[Figure, list[Axes]]:
+    cols = min(count, max_cols)
+    rows = math.ceil(count / cols)
+    figure = Figure(figsize=(width * cols, height * rows), layout="constrained")
+    axes = figure.subplots(rows, cols, squeeze=False).ravel().tolist()
+    for extra in axes[count:]:
+        extra.set_visible(False)
+    return figure, axes[:count]
+
+
+def _group(entries: Iterable[dict], key: Callable[[dict], Any]) -> dict[Any, list[dict]]:
+    groups: dict[Any, list[dict]] = defaultdict(list)
+    for entry in entries:
+        groups[key(entry)].append(entry)
+    return dict(groups)
+
+
+def _learning_curves(board: Board) -> tuple[Figure | None, str | None]:
+    rows = [e for e in board.rows("measured") if e["metrics"].get("learning_curve")]
+    rows = [e for e in rows if e["metrics"]["learning_curve"]["steps"]]
+    if not rows:
+        return None, "Not drawn: no measured entry has a learning curve."
+    groups = _group(rows, _env_label)
+    shown = sorted(groups)[:MAX_PANELS]
+    figure, axes = _panels(len(shown))
+    for ax, env in zip(axes, shown, strict=True):
+        for entry in groups[env]:
+            curve = entry["metrics"]["learning_curve"]
+            steps, mean, std = (np.asarray(curve[k], dtype=float) for k in ("steps", "mean", "std"))
+            style = "-" if entry["spiking"] else "--"
+            (line,) = ax.plot(steps, mean, style, label=_series_label(entry), marker=".")
+            ax.fill_between(steps, mean - std, mean + std, alpha=0.2, color=line.get_color())
+        ax.set(xlabel="steps", ylabel="eval reward")
+        ax.set_title(_panel_title(groups[env][0]), fontsize="small")
+        ax.legend(fontsize="x-small")
+    return figure, _more_note(len(groups))
+
+
+def _more_note(count: int) -> str | None:
+    return (
+        f"Only the first {MAX_PANELS} of {count} panels are drawn." if count > MAX_PANELS else None
+    )
+
+
+def _reward_vs_energy(board: Board) -> tuple[Figure | None, str | None]:
+    measured = [
+        e
+        for e in board.rows("measured")
+        if e["metrics"]["reward"] is not None and _energy_point(e) is not None
+    ]
+    if not measured:
+        return None, "Not drawn: no measured entry has both a reward and an energy."
+    groups = _group(measured, _env_label)
+    published = _group(
+        (e for e in board.rows("published") if _energy_point(e) is not None), lambda e: e["env_id"]
+    )
+    shown = sorted(groups)[:MAX_PANELS]
+    figure, axes = _panels(len(shown))
+    for ax, env in zip(axes, shown, strict=True):
+        for entry in groups[env]:
+            profile, joules = _energy_point(entry)
+            reward = entry["metrics"]["reward"]
+            color = _SNN_COLOR if entry["spiking"] else _DNN_COLOR
+            ax.errorbar(
+                joules,
+                reward["mean"],
+                yerr=reward["std"] or 0.0,
+                fmt="o",
+                color=color,
+                label=f"{_series_label(entry)} [{profile}]",
+            )
+        for entry in published.get(groups[env][0]["env_id"], []):
+            color = _SNN_COLOR if entry["spiking"] else _DNN_COLOR
+            for profile, joules in entry["energy"].items():
+                if entry["metrics"]["reward"] is None:
+                    ax.axvline(joules, color=color, linestyle=":", linewidth=1)
+                    ax.annotate(
+                        f"paper: {entry['agent']} on {profile}",
+                        (joules, 0.02),
+                        xycoords=("data", "axes fraction"),
+                        rotation=90,
+                        fontsize=6,
+                    )
+                else:
+                    ax.plot(
+                        joules,
+                        entry["metrics"]["reward"]["mean"],
+                        "o",
+                        mfc="none",
+                        color=color,
+                        label=f"{_series_label(entry)} [{profile}]",
+                    )
+        ax.set_xscale("log")
+        low, high = ax.get_xlim()
+        ax.set_xlim(low / 3, high * 3)
+        ax.xaxis.set_minor_formatter(NullFormatter())
+        ax.set(xlabel="energy per inference (J)", ylabel="reward")
+        ax.set_title(_panel_title(groups[env][0]), fontsize="small")
+        ax.legend(fontsize="x-small")
+    figure.suptitle(
+        f"SNN (orange) at {SNN_PROFILE}, DNN (blue) at {DNN_PROFILE}; dotted: published energies",
+        fontsize="small",
+    )
+    return figure, _more_note(len(groups))
+
+
+def _hexapod_rows(board: Board, source: str) -> list[dict]:
+    return [
+        e
+        for e in board.rows(source)
+        if e["env_id"] == HEXAPOD_ENV_ID and isinstance(e["env_kwargs"].get("alpha"), int | float)
+    ]
+
+
+def _alpha_plot(
+    board: Board, metric: str, ylabel: str, table: str
+) -> tuple[Figure | None, str | None]:
+    measured, published = _hexapod_rows(board, "measured"), _hexapod_rows(board, "published")
+    if not measured and not published:
+        return None, f"Not drawn: no {HEXAPOD_ENV_ID} entry with an alpha."
+    figure = Figure(figsize=(11, 4), layout="constrained")
+    left, right = figure.subplots(1, 2, sharey=True)
+    for ax, rows, title in (
+        (left, measured, "measured"),
+        (right, published, f"paper ({table})"),
+    ):
+        ax.set(title=title, xlabel="alpha", ylabel=ylabel)
+        if not rows:
+            ax.text(0.5, 0.5, f"no {title} rows", ha="center", transform=ax.transAxes)
+            continue
+        for label, series in sorted(_group(rows, _series_label).items()):
+            series.sort(key=lambda e: e["env_kwargs"]["alpha"])
+            alphas = [e["env_kwargs"]["alpha"] for e in series]
+            values = [e["metrics"][metric] for e in series]
+            style = "-o" if series[0]["spiking"] else "--s"
+            mean = [np.nan if v is None else v["mean"] for v in values]
+            std = [0.0 if v is None or v["std"] is None else v["std"] for v in values]
+            line = ax.errorbar(alphas, mean, yerr=std, fmt=style, label=label, markersize=4)
+            missing = [a for a, v in zip(alphas, values, strict=True) if v is None]
+            ax.plot(missing, [0.0] * len(missing), "x", color=line[0].get_color(), markersize=8)
+        ax.legend(fontsize="xx-small", ncol=2)
+    figure.suptitle("x at zero: no value (did not walk)", fontsize="small")
+    return figure, None if measured else "No measured hexapod rows yet: the paper's side only."
+
+
+def _cot_vs_alpha(board: Board) -> tuple[Figure | None, str | None]:
+    return _alpha_plot(board, "cot", "cost of transport", "Table 2")
+
+
+def _rws_vs_alpha(board: Board) -> tuple[Figure | None, str | None]:
+    return _alpha_plot(board, "reward_without_survival", "reward without survival", "Table 1")
+
+
+def _success_rates(board: Board) -> tuple[Figure | None, str | None]:
+    rows = [
+        e
+        for e in board.data["entries"]
+        if e["env_id"].startswith(SUCCESS_ENV_PREFIXES) and e["metrics"]["success_rate"]
+    ]
+    if not any(e["source"] == "measured" for e in rows):
+        return None, "Not drawn: no measured navigation or reach entry has a success rate."
+    groups = _group(rows, _env_label)
+    shown = sorted(groups)[:MAX_PANELS]
+    tallest = max(len(groups[env]) for env in shown)
+    figure, axes = _panels(len(shown), width=8.0, height=1.2 + 0.22 * tallest, max_cols=1)
+    for ax, env in zip(axes, shown, strict=True):
+        series = sorted(groups[env], key=lambda e: (e["source"], _agent_label(e)))
+        for i, entry in enumerate(series):
+            rate = entry["metrics"]["success_rate"]
+            color = _SNN_COLOR if entry["spiking"] else _DNN_COLOR
+            published = entry["source"] == "published"
+            ax.barh(
+                i,
+                rate["mean"],
+                xerr=rate["std"] or 0.0,
+                color="white" if published else color,
+                edgecolor=color,
+                hatch="//" if published else None,
+            )
+        ax.set_yticks(range(len(series)), [_series_label(e) for e in series], fontsize=6)
+        ax.set(xlabel="success rate", xlim=(0, 1.05))
+        ax.set_title(_panel_title(series[0]), fontsize="small")
+    figure.suptitle("SNN orange, DNN blue; hatched: published", fontsize="small")
+    return figure, _more_note(len(groups))
+
+
+def _traces(
+    board: Board, needed: Sequence[str], optional: Sequence[str] = ()
+) -> tuple[list[tuple[dict, dict[str, np.ndarray]]], list[str]]:
+    """The entries whose trace file has every field of ``needed`` (and what it has of
+    ``optional``) as float arrays with one row per step; and notes on the traces that are named
+    but missing, unreadable or malformed."""
+    found, problems = [], []
+    for entry in board.data["entries"]:
+        name = entry.get("trace")
+        if not name:
+            continue
+        path = Path(name) if Path(name).is_absolute() else board.path.parent / name
+        try:
+            trace = json.loads(path.read_text(encoding="utf-8"))
+            if not isinstance(trace, dict):
+                raise ValueError("not a JSON object")
+            if not all(k in trace for k in needed):
+                continue
+            fields = {
+                k: np.asarray(trace[k], dtype=float) for k in (*needed, *optional) if k in trace
+            }
+        except (OSError, ValueError, TypeError) as error:
+            problems.append(f"{entry['key']}: trace {name} unreadable ({error})")
+            continue
+        found.append((entry, fields))
+    return found, problems
+
+
+def _trace_note(problems: Sequence[str]) -> str | None:
+    return "Skipped: " + "; ".join(problems) if problems else None
+
+
+def _thin(array: np.ndarray) -> np.ndarray:
+    if len(array) <= MAX_POINTS:
+        return array
+    return array[np.linspace(0, len(array) - 1, MAX_POINTS).astype(int)]
+
+
+def _phase_portraits(board: Board) -> tuple[Figure | None, str | None]:
+    found, problems = _traces(board, ("torso_height", "torso_vertical_velocity"))
+    if not found:
+        reason = "Not drawn: no entry has a trace with torso_height and torso_vertical_velocity."
+        return None, " ".join(filter(None, (reason, _trace_note(problems))))
+    drawable = []
+    for entry, trace in found:
+        height, velocity = trace["torso_height"], trace["torso_vertical_velocity"]
+        if height.ndim == 1 and height.shape == velocity.shape and len(height) >= 2:
+            drawable.append((entry, trace))
+        else:
+            problems.append(
+                f"{entry['key']}: torso_height and torso_vertical_velocity must be "
+                "equal-length lists of at least 2 numbers"
+            )
+    found = drawable
+    if not found:
+        return None, _trace_note(problems)
+    found.sort(key=lambda pair: (pair[0]["env_kwargs"].get("alpha", 0), _agent_label(pair[0])))
+    shown = found[:MAX_PANELS]
+    figure, axes = _panels(len(shown), width=3.6, height=3.2)
+    for ax, (entry, trace) in zip(axes, shown, strict=True):
+        height, velocity = _thin(trace["torso_height"]), _thin(trace["torso_vertical_velocity"])
+        color = _SNN_COLOR if entry["spiking"] else _DNN_COLOR
+        ax.plot(height, velocity, linewidth=0.6, color=color)
+        ax.set(
+            title=f"{_series_label(entry)}\n{_panel_title(entry)}",
+            xlabel="torso height z (m)",
+            ylabel="dz/dt (m/s)",
+        )
+        ax.title.set_fontsize("x-small")
+    return figure, " ".join(filter(None, (_more_note(len(found)), _trace_note(problems)))) or None
+
+
+def principal_components(data: np.ndarray, count: int = 2) -> np.ndarray:
+    """Project ``data`` (samples x features) on its first ``count`` principal components (SVD
+    of the centred data); components beyond the data's rank are zero."""
+    centred = data - data.mean(axis=0)
+    _, _, vt = np.linalg.svd(centred, full_matrices=False)
+    projected = centred @ vt[:count].T
+    if projected.shape[1] < count:
+        projected = np.hstack([projected, np.zeros((len(data), count - projected.shape[1]))])
+    return projected
+
+
+def _observation_pca(board: Board) -> tuple[Figure | None, str | None]:
+    found, problems = _traces(
+        board, ("observations", "encoder_spikes"), optional=("encoder_spikes_untrained",)
+    )
+    if not found:
+        reason = "Not drawn: no entry has a trace with observations and encoder_spikes."
+        return None, " ".join(filter(None, (reason, _trace_note(problems))))
+    shown = found[:MAX_PCA_CELLS]
+    figure = Figure(figsize=(11, 3.4 * len(shown)), layout="constrained")
+    axes = figure.subplots(len(shown), 3, squeeze=False)
+    panels = (
+        ("observations", "(a) raw observations"),
+        ("encoder_spikes_untrained", "(b) untrained encoder"),
+        ("encoder_spikes", "(c) trained encoder"),
+    )
+    for row, (entry, trace) in zip(axes, shown, strict=True):
+        for ax, (field, title) in zip(row, panels, strict=True):
+            ax.set_title(
+                f"{title}\n{_series_label(entry)}, {_panel_title(entry)}", fontsize="x-small"
+            )
+            if field not in trace:
+                ax.text(0.5, 0.5, "not in the trace", ha="center", transform=ax.transAxes)
+                continue
+            data = _thin(trace[field].reshape(len(trace[field]), -1))
+            if data.shape[0] < 3 or data.shape[1] < 1:
+                ax.text(0.5, 0.5, "too few steps", ha="center", transform=ax.transAxes)
+                continue
+            points = principal_components(data)
+            ax.scatter(
+                points[:, 0],
+                points[:, 1],
+                c=np.arange(len(points)),
+                s=3,
+                cmap="viridis",
+                rasterized=True,
+            )
+            ax.set(xlabel="PC 1", ylabel="PC 2")
+    notes = [
+        f"Colour: step in the episode. Only {MAX_PCA_CELLS} of {len(found)} cells drawn."
+        if len(found) > MAX_PCA_CELLS
+        else "Colour: step in the episode."
+    ]
+    return figure, " ".join(filter(None, (*notes, _trace_note(problems))))
