@@ -1,8 +1,10 @@
 """Reaches per second of ``SnnBench/ArmReachDense-v0`` (default kinematic motion) next to a bare
 PyBullet loop of the same motion, in the same run.
 
-Target (``shared/spec/quality.md``): at least 5,000 reaches/s on one core, where a bare PyBullet
-loop of the motion ran about 12,000 reaches/s: env / bare >= 0.42, measured side by side.
+Targets (``shared/spec/quality.md``): at least 5,000 reaches/s on one core (asserted as such),
+and, since absolute speed drifts on shared machines, the same target as a ratio: a bare
+PyBullet loop of the motion ran about 12,000 reaches/s, so env / bare >= 0.42, measured side by
+side.
 Both loops take the same seeded random actions. The bare loop is the PyBullet work one reach
 cannot do without: 8 substeps along the straight joint-space line, each placing joints 1-3
 (``resetJointStatesMultiDof``) and asking for the arm-table closest points, stopping at the
@@ -26,7 +28,8 @@ REACHES = 2000
 SMOKE_REACHES = 40
 REPEATS = 5
 SUBSTEPS = 8
-TARGET_RATIO = 5000 / 12000
+TARGET_REACHES_PER_S = 5000
+TARGET_RATIO = TARGET_REACHES_PER_S / 12000
 LOW = np.array([-np.pi / 2, -np.pi / 2, 0.0])
 HIGH = np.array([np.pi / 2, 0.0, np.pi])
 
@@ -107,7 +110,8 @@ def test_bare_pybullet_reach_speed(benchmark):
 
 
 def test_arm_reach_speed(benchmark):
-    """Target: env reaches/s >= 0.42 x the bare loop's (5,000 vs about 12,000 reaches/s)."""
+    """Targets: env reaches/s >= 5,000, and >= 0.42 x the bare loop's (5,000 vs about 12,000
+    reaches/s)."""
     n = SMOKE_REACHES if benchmark.disabled else REACHES
     env = gym.make("SnnBench/ArmReachDense-v0")
     actions = _actions(n)
@@ -130,6 +134,8 @@ def test_arm_reach_speed(benchmark):
         bare_reaches_per_s=round(bare_rate),
         ratio_env_to_bare=round(ratio, 3),
         target_ratio=round(TARGET_RATIO, 3),
+        target_reaches_per_s=TARGET_REACHES_PER_S,
     )
     if not benchmark.disabled:
+        assert env_rate >= TARGET_REACHES_PER_S, benchmark.extra_info
         assert ratio >= TARGET_RATIO, benchmark.extra_info

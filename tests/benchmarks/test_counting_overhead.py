@@ -3,9 +3,11 @@ without it, same episodes, same run.
 
 Target (``shared/spec/quality.md``): counting costs <= 1.2 x the uncounted evaluation time.
 Measured on ``SnnBench/HalfCheetah-v0`` (a suite env the harness scores; 200-step episodes)
-for two policies: an SB3 ``TD3`` ``MlpPolicy`` with the spec's 256-256 actor driven through
-``model.predict`` (what the harness calls), and a small time-batched spiking actor (T = 5,
-current-based LIF, each layer's matrix product run once over all timesteps). The ratio is the
+for three policies: an SB3 ``TD3`` ``MlpPolicy`` with the spec's 256-256 actor driven through
+``model.predict`` (what the harness calls), a small time-batched spiking actor written here
+(T = 5, current-based LIF in a Python loop, each layer's matrix product run once over all
+timesteps), and the real ``PopSanActor`` of ``popsan-td3`` (17 x 10 population encoder,
+256-256 LIF, 6 x 10 decoder, T = 5; its neurons run in the numba kernels). The ratio is the
 median over back-to-back pairs of the same episode counted and uncounted (the machines are
 shared and noisy) and is recorded in ``benchmark.extra_info["counted_over_uncounted"]``.
 """
@@ -18,6 +20,7 @@ import time
 import gymnasium as gym
 import pytest
 import torch
+from snn_bench.agents import PopSanActor
 from torch import nn
 
 import snn_bench  # noqa: F401  (registers SnnBench/*)
@@ -88,6 +91,17 @@ def _spiking_policy(env):
     return actor, act
 
 
+def _popsan_policy(env):
+    torch.manual_seed(0)
+    actor = PopSanActor(env.observation_space.shape[0], env.action_space.shape[0])
+
+    def act(obs):
+        with torch.no_grad():
+            return actor(torch.as_tensor(obs, dtype=torch.float32)).numpy()
+
+    return actor, act
+
+
 def _paired_ratio(env, network, act, pairs: int) -> tuple[float, float, float]:
     """Median over ``pairs`` of counted/uncounted time of the same episode, run back to back in
     alternating order (so a burst of load on this shared machine hits one pair, not the
@@ -102,7 +116,9 @@ def _paired_ratio(env, network, act, pairs: int) -> tuple[float, float, float]:
     return statistics.median(ratios), statistics.median(plain), statistics.median(counted)
 
 
-@pytest.mark.parametrize("make_policy", [_sb3_policy, _spiking_policy], ids=["sb3-td3", "snn"])
+@pytest.mark.parametrize(
+    "make_policy", [_sb3_policy, _spiking_policy, _popsan_policy], ids=["sb3-td3", "snn", "popsan"]
+)
 def test_counting_overhead(benchmark, make_policy, one_thread):
     env = gym.make("SnnBench/HalfCheetah-v0", max_episode_steps=STEPS)
     network, act = make_policy(env)

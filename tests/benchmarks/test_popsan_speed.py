@@ -7,7 +7,8 @@ Targets (shared/spec/quality.md), each a ratio measured side by side on one thre
 * forward + backward at batch 256: <= 10 x the MLP's (reference: 18 x; the dense arithmetic
   alone is 8.7 x);
 * SB3 TD3 training on ``HalfCheetah-v5`` at batch 100: the PopSAN actor's env-steps/s
-  >= 0.6 x the MLP actor's (reference: 0.31 x).
+  >= 0.5 x the MLP actor's (reference: 0.31 x) and >= 0.8 x the dense twin's (below; the
+  decision of 2026-12-15 in quality.md: bit-exact products cap the ratio at the twin's).
 
 The MLP actor is SB3's TD3 actor shape, ``obs -> 256 -> 256 -> act`` (ReLU, tanh), for
 HalfCheetah's 17 observations and 6 actions; PopSAN is ``PopSanActor(17, 6)`` (10 neurons per
@@ -21,7 +22,7 @@ nothing else (no encoder, neurons or decoder). Its ratio to the MLP, ``dense_twi
 ``extra_info``, is (up to the twin's own ReLUs) the most a time-batched PopSAN actor can reach
 in the same TD3 loop: the products are exact dense float32 ones, as bit-for-bit time batching
 requires. PopSAN's ratio to it, ``popsan_over_twin``, says how close the spiking parts come to
-costing nothing.
+costing nothing; both targets are asserted before anything about the twin itself.
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ from stable_baselines3 import TD3
 from torch import nn
 
 OBS, ACT = 17, 6
-FORWARD_TARGET, BACKWARD_TARGET, TD3_TARGET = 6.0, 10.0, 0.6
+FORWARD_TARGET, BACKWARD_TARGET, TD3_TARGET, TWIN_TARGET = 6.0, 10.0, 0.5, 0.8
 
 
 pytestmark = pytest.mark.usefixtures("one_thread")
@@ -212,13 +213,9 @@ def test_td3_dense_twin_actor_training(benchmark, td3):
 
 @pytest.mark.benchmark(group="td3-halfcheetah")
 def test_td3_popsan_actor_training(benchmark, td3):
-    """TD3 on HalfCheetah-v5, PopSAN actor; target >= 0.6 x the MLP actor's env-steps/s."""
+    """TD3 on HalfCheetah-v5, PopSAN actor; targets >= 0.5 x the MLP actor's env-steps/s and
+    >= 0.8 x the dense twin's."""
     benchmark.pedantic(td3["popsan"].block, rounds=3)
-    shapes = {
-        name: [layer.weight.shape for layer in td3[name].model.actor.mu.layers]
-        for name in ("popsan", "twin")
-    }
-    assert shapes["popsan"] == shapes["twin"], shapes  # the same matrix products
     blocks = 1 if benchmark.disabled else 8
     # two pairings, each interleaved with the MLP alone, so that the twin does not change the
     # conditions (caches, allocator) under which PopSAN's ratio is measured
@@ -226,15 +223,26 @@ def test_td3_popsan_actor_training(benchmark, td3):
     twin_mlp_s, twin_s = _best_of(blocks, 1, td3["mlp"].block, td3["twin"].block)
     steps = td3["mlp"].steps
     ratio = mlp_s / popsan_s  # env-steps/s of PopSAN over the MLP's
+    over_twin = twin_s / popsan_s  # env-steps/s of PopSAN over the twin's
     benchmark.extra_info.update(
         mlp_steps_per_s=steps / mlp_s,
         popsan_steps_per_s=steps / popsan_s,
         dense_twin_steps_per_s=steps / twin_s,
         ratio=ratio,
         dense_twin_ratio=twin_mlp_s / twin_s,
-        popsan_over_twin=twin_s / popsan_s,
+        popsan_over_twin=over_twin,
         target_ratio=TD3_TARGET,
+        target_over_twin=TWIN_TARGET,
     )
     if not benchmark.disabled:
-        assert twin_s < popsan_s, "the dense twin does a subset of PopSAN's work: it is faster"
         assert ratio >= TD3_TARGET, f"TD3 with PopSAN trains at {ratio:.2f} x the MLP's steps/s"
+        assert over_twin >= TWIN_TARGET, (
+            f"TD3 with PopSAN trains at {over_twin:.2f} x the dense twin's steps/s"
+        )
+    shapes = {
+        name: [layer.weight.shape for layer in td3[name].model.actor.mu.layers]
+        for name in ("popsan", "twin")
+    }
+    assert shapes["popsan"] == shapes["twin"], shapes  # the same matrix products
+    if not benchmark.disabled:
+        assert twin_s < popsan_s, "the dense twin does a subset of PopSAN's work: it is faster"
