@@ -1,17 +1,22 @@
 """Reference spiking agents and DNN baselines (installed as ``snn_bench.agents``)."""
 
-from . import snn_agents  # noqa: F401  (registers sddpg, ddpg-nav, snn-td3-*, snn-a2c-*, a2c)
 from .inference import policy_fn
 from .nav_ddpg import NavDdpgActor
 from .neurons import IF, CurrentLIF, NonFiringLIF
 from .nir_export import export_nir, export_sddpg_nir, sddpg_to_nir, to_nir
 from .policies import (
+    DnnA2CPolicy,
     DnnPPOPolicy,
     DnnSACPolicy,
     DnnTD3Policy,
+    NetworkTD3Actor,
     PopSanPPOPolicy,
     PopSanSACPolicy,
     PopSanTD3Policy,
+    RateSnnA2CPolicy,
+    RateSnnTD3Policy,
+    SddpgPolicy,
+    SpikingTD3Policy,
 )
 from .popsan import PopSanActor
 from .population import PopulationDecoder, PopulationEncoder
@@ -36,7 +41,6 @@ from .registry import (
     save_model,
 )
 from .sddpg import SddpgActor
-from .snn_policies import DnnA2CPolicy, RateSnnA2CPolicy, RateSnnTD3Policy, SddpgPolicy
 from .surrogate import SURROGATES, Surrogate, make_surrogate
 
 __all__ = [
@@ -75,6 +79,8 @@ __all__ = [
     "load_published_sddpg",
     "DnnA2CPolicy",
     "LinearIFEncoder",
+    "NetworkTD3Actor",
+    "SpikingTD3Policy",
     "PoissonEncoder",
     "RateDecoder",
     "RateSNN",

@@ -1,8 +1,9 @@
 """Rate-coded spiking networks with a membrane-potential readout (seed paper on arm reach).
 
 The spiking actors *and* critics of ``snn-td3-poisson``, ``snn-td3-linif``,
-``snn-a2c-poisson`` and ``snn-a2c-linif`` (``shared/spec/agents.md``; the spec names the
-paper only as the seed paper on arm reach). One network, for ``T = timesteps`` steps::
+``snn-a2c-poisson`` and ``snn-a2c-linif`` (the seed paper on arm reach, "Spiking neural
+networks for robotic arm reaching with reinforcement learning"). One network, for
+``T = timesteps`` steps::
 
     x [B, n] --encoder--> spikes [T, B, .] --Linear--> IF (128) ... --Linear--> NonFiringLIF
       --> final membrane potential [B, out]  (real-valued: an action, a Q-value, a value)

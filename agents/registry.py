@@ -1,12 +1,46 @@
-"""The agent registry: names -> SB3 algorithm, policy and published hyperparameters.
+"""The agent registry: every agent's name, SB3 algorithm, policy and published hyperparameters.
 
 :data:`AGENTS` maps each agent name to an :class:`AgentSpec`; :func:`make_model` builds the
 Stable-Baselines3 model for an env::
 
     from snn_bench.agents import AGENTS, make_model
-    sorted(AGENTS)                     # ['ddpg', 'popsan-ddpg', 'popsan-ppo', ...]
+    sorted(AGENTS)                     # ['a2c', 'ddpg', 'ddpg-nav', 'popsan-ddpg', ...]
     model = make_model("popsan-td3", "SnnBench/HalfCheetah-v0", seed=0, learning_starts=1000)
     model.learn(100_000)
+
+Every built-in agent is one row of :data:`BUILTIN_AGENTS` (this file is the one place to find
+an agent):
+
+=====================  =========  =======================  ====================================
+agent                  algorithm  policy                   hyperparameters (``configs/``)
+=====================  =========  =======================  ====================================
+``popsan-td3``         TD3        ``PopSanTD3Policy``      ``td3.yaml`` (Tang et al., CoRL 2020)
+``td3``                TD3        ``DnnTD3Policy``         ``td3.yaml``: PopSAN's DNN baseline
+``popsan-ddpg``        DDPG       ``PopSanTD3Policy``      ``ddpg.yaml``
+``ddpg``               DDPG       ``DnnTD3Policy``         ``ddpg.yaml``
+``popsan-sac``         SAC        ``PopSanSACPolicy``      ``sac.yaml``
+``sac``                SAC        ``DnnSACPolicy``         ``sac.yaml``
+``popsan-ppo``         PPO        ``PopSanPPOPolicy``      ``ppo.yaml``
+``ppo``                PPO        ``DnnPPOPolicy``         ``ppo.yaml``
+``sddpg``              DDPG       ``SddpgPolicy``          ``sddpg.yaml`` (Tang et al., IROS
+                                                           2020); raw observations
+``ddpg-nav``           DDPG       ``DnnTD3Policy``, MLP    ``sddpg.yaml``: SDDPG's DNN baseline
+                                  actor 256-256-256        on the navigation envs
+``snn-td3-poisson``    TD3        ``RateSnnTD3Policy``     ``td3.yaml`` (``td3``'s values), the
+``snn-td3-linif``                                          networks' ``policy_kwargs`` below
+``snn-a2c-poisson``    A2C        ``RateSnnA2CPolicy``     ``a2c.yaml``
+``snn-a2c-linif``
+``a2c``                A2C        ``DnnA2CPolicy``         ``a2c.yaml``: the DNN twin of
+                                                           ``snn-a2c-*``
+=====================  =========  =======================  ====================================
+
+The rate-SNN agents (the seed paper on arm reach, :data:`RATE_SNN_SOURCE`) take
+``policy_kwargs`` ``size`` (``"small"`` / ``"large"``), ``timesteps`` (4, 8 or 16; default 8)
+and, for Poisson input, ``obs_bounds`` (default ``(-3, 3)``: observations are clipped to
+``+-OBS_CLIP``). Their TD3 DNN twin is ``td3`` with ``policy_kwargs={"net_arch": [128]}``
+(``[128, 128]`` for ``large``): the same values of ``td3.yaml`` and SB3's MLP actor and critic
+of the SNNs' sizes. ``ddpg`` keeps PopSAN's values; ``ddpg-nav`` is the baseline that shares
+SDDPG's.
 
 Hyperparameters live in YAML files in ``configs/`` (one per algorithm, shared by a spiking agent
 and its DNN baseline so that only the actor differs), each value with its published source.
@@ -23,7 +57,8 @@ time, which is what SB3's off-policy algorithms do with ``VecNormalize``). Chose
 normaliser inside the policy because it is SB3's maintained implementation, treats actor and
 critic, spiking and DNN agents identically, updates its statistics from every env step
 (random warm-up steps included) and keeps the policies stateless. The statistics are therefore
-not inside the model file: :func:`save_model` / :func:`load_model` save and restore both.
+not inside the model file: :func:`save_model` / :func:`load_model` save and restore both, and
+:func:`.inference.policy_fn` applies them when a trained model acts.
 Exception: a config may set ``normalize_obs: false`` (SDDPG and its DNN baseline, whose
 encoder has fixed scales for the raw navigation observation, as in Tang et al., IROS 2020).
 
@@ -45,7 +80,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 import yaml
-from stable_baselines3 import DDPG, PPO, SAC, TD3
+from stable_baselines3 import A2C, DDPG, PPO, SAC, TD3
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.noise import NormalActionNoise
@@ -53,13 +88,18 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
 from .policies import (
+    DnnA2CPolicy,
     DnnPPOPolicy,
     DnnSACPolicy,
     DnnTD3Policy,
     PopSanPPOPolicy,
     PopSanSACPolicy,
     PopSanTD3Policy,
+    RateSnnA2CPolicy,
+    RateSnnTD3Policy,
+    SddpgPolicy,
 )
+from .rate_snn import SIZES
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
 OBS_CLIP = 3.0
@@ -109,22 +149,38 @@ class AgentSpec:
         spiking: bool,
         config: str,
         description: str = "",
+        policy_kwargs: Mapping[str, Any] | None = None,
+        citation: str | None = None,
     ) -> AgentSpec:
-        """A spec whose hyperparameters and citation come from ``configs/<config>``."""
+        """A spec whose hyperparameters and citation come from ``configs/<config>``.
+
+        ``policy_kwargs`` (if given) replace the config's, all but its ``actor_lr_scale``
+        (the one learning-rate setting a network variant shares with its config);
+        ``citation`` (if given) is appended to the config's sources.
+
+        Raises:
+            ValueError: the config's ``algorithm`` is not ``algorithm``, or a bad config.
+        """
         data = load_config(config)
         if data["algorithm"] != algorithm.__name__:
             raise ValueError(
                 f"{config}: algorithm {data['algorithm']!r} does not match {algorithm.__name__}"
             )
+        hyperparameters = data["hyperparameters"]
+        if policy_kwargs is not None:
+            shared = hyperparameters.get("policy_kwargs", {})
+            kept = {k: v for k, v in shared.items() if k == "actor_lr_scale"}
+            hyperparameters["policy_kwargs"] = kept | copy.deepcopy(dict(policy_kwargs))
+        sources = [*data["sources"], *([citation] if citation else [])]
         return cls(
             name=name,
             algorithm=algorithm,
             policy=policy,
             spiking=spiking,
-            hyperparameters=data["hyperparameters"],
+            hyperparameters=hyperparameters,
             env_overrides=data.get("env_overrides", {}),
             description=description,
-            citation="; ".join(data["sources"]),
+            citation="; ".join(sources),
         )
 
     def resolved_hyperparameters(
@@ -289,36 +345,67 @@ def _stats_path(path: Path) -> Path:
     return path.with_name(path.name + ".vecnormalize.pkl")
 
 
+RATE_SNN_SOURCE = (
+    'the seed paper on arm reach, "Spiking neural networks for robotic arm reaching with '
+    'reinforcement learning" (venue not given)'
+)
+"""Citation of the rate-coded SNN agents' networks (the paper's title; its venue is unknown),
+added to the TD3 variants (``a2c.yaml`` cites it already)."""
+
+_POPSAN = "PopSAN actor (population-coded spiking, T=5) with an MLP critic"
+_DNN = "MLP actor and critic, the DNN baseline of"
+_LINIF = {"encoder": "linif", "size": "small", "timesteps": 8}
+_POISSON = {**_LINIF, "encoder": "poisson", "obs_bounds": [-OBS_CLIP, OBS_CLIP]}
+_RATE = "encoder, IF layers of 128, non-firing LIF readout"
+
+BUILTIN_AGENTS: tuple[dict[str, Any], ...] = (
+    # PopSAN (Tang et al., CoRL 2020) and its DNN baselines: one config per algorithm
+    dict(name="popsan-td3", algorithm=TD3, policy=PopSanTD3Policy, spiking=True,
+         config="td3.yaml", description=f"TD3: {_POPSAN}"),
+    dict(name="td3", algorithm=TD3, policy=DnnTD3Policy, spiking=False,
+         config="td3.yaml", description=f"TD3: {_DNN} popsan-td3"),
+    dict(name="popsan-ddpg", algorithm=DDPG, policy=PopSanTD3Policy, spiking=True,
+         config="ddpg.yaml", description=f"DDPG: {_POPSAN}"),
+    dict(name="ddpg", algorithm=DDPG, policy=DnnTD3Policy, spiking=False,
+         config="ddpg.yaml", description=f"DDPG: {_DNN} popsan-ddpg"),
+    dict(name="popsan-sac", algorithm=SAC, policy=PopSanSACPolicy, spiking=True,
+         config="sac.yaml", description=f"SAC: {_POPSAN}"),
+    dict(name="sac", algorithm=SAC, policy=DnnSACPolicy, spiking=False,
+         config="sac.yaml", description=f"SAC: {_DNN} popsan-sac"),
+    dict(name="popsan-ppo", algorithm=PPO, policy=PopSanPPOPolicy, spiking=True,
+         config="ppo.yaml", description=f"PPO: {_POPSAN}"),
+    dict(name="ppo", algorithm=PPO, policy=DnnPPOPolicy, spiking=False,
+         config="ppo.yaml", description=f"PPO: {_DNN} popsan-ppo"),
+    # SDDPG (Tang et al., IROS 2020) and its DNN baseline, on raw navigation observations
+    dict(name="sddpg", algorithm=DDPG, policy=SddpgPolicy, spiking=True, config="sddpg.yaml",
+         description="DDPG: SDDPG spiking actor (signed-rate Bernoulli input, 256-256-256 "
+         "LIF, T=5), MLP critic 3 x 512"),
+    dict(name="ddpg-nav", algorithm=DDPG, policy=DnnTD3Policy, spiking=False,
+         config="sddpg.yaml",
+         description="DDPG: MLP actor 256-256-256 and critic 3 x 512, the DNN baseline of sddpg"),
+    # rate-coded SNNs (the seed paper on arm reach): actor and critic spiking
+    dict(name="snn-td3-poisson", algorithm=TD3, policy=RateSnnTD3Policy, spiking=True,
+         config="td3.yaml", description=f"TD3: spiking actor and critics (Poisson {_RATE})",
+         policy_kwargs=_POISSON, citation=RATE_SNN_SOURCE),
+    dict(name="snn-a2c-poisson", algorithm=A2C, policy=RateSnnA2CPolicy, spiking=True,
+         config="a2c.yaml", description=f"A2C: spiking actor and critic (Poisson {_RATE})",
+         policy_kwargs=_POISSON),
+    dict(name="snn-td3-linif", algorithm=TD3, policy=RateSnnTD3Policy, spiking=True,
+         config="td3.yaml", description=f"TD3: spiking actor and critics (Linear+IF {_RATE})",
+         policy_kwargs=_LINIF, citation=RATE_SNN_SOURCE),
+    dict(name="snn-a2c-linif", algorithm=A2C, policy=RateSnnA2CPolicy, spiking=True,
+         config="a2c.yaml", description=f"A2C: spiking actor and critic (Linear+IF {_RATE})",
+         policy_kwargs=_LINIF),
+    dict(name="a2c", algorithm=A2C, policy=DnnA2CPolicy, spiking=False, config="a2c.yaml",
+         description=f"A2C: MLP actor and critic of {list(SIZES['small'])}, the DNN twin of "
+         "snn-a2c-*"),
+)  # fmt: skip
+"""The built-in agents: :meth:`AgentSpec.from_config` arguments, one row per agent."""
+
+
 def _register_builtin() -> None:
-    popsan = "PopSAN actor (population-coded spiking, T=5) with an MLP critic"
-    dnn = "MLP actor and critic, the DNN baseline of"
-    for algo, config, policy, baseline in (
-        (TD3, "td3.yaml", PopSanTD3Policy, DnnTD3Policy),
-        (DDPG, "ddpg.yaml", PopSanTD3Policy, DnnTD3Policy),
-        (SAC, "sac.yaml", PopSanSACPolicy, DnnSACPolicy),
-        (PPO, "ppo.yaml", PopSanPPOPolicy, DnnPPOPolicy),
-    ):
-        name = algo.__name__.lower()
-        register_agent(
-            AgentSpec.from_config(
-                f"popsan-{name}",
-                algo,
-                policy,
-                spiking=True,
-                config=config,
-                description=f"{algo.__name__}: {popsan}",
-            )
-        )
-        register_agent(
-            AgentSpec.from_config(
-                name,
-                algo,
-                baseline,
-                spiking=False,
-                config=config,
-                description=f"{algo.__name__}: {dnn} popsan-{name}",
-            )
-        )
+    for row in BUILTIN_AGENTS:
+        register_agent(AgentSpec.from_config(**row))
 
 
 _register_builtin()

@@ -8,14 +8,16 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch
-from snn_bench.agents.rate_coding import LinearIFEncoder, PoissonEncoder
-from snn_bench.agents.rate_snn import SIZES, TIMESTEPS, RateSNN
-from snn_bench.agents.snn_policies import (
+from snn_bench.agents import (
     DnnA2CPolicy,
+    LinearIFEncoder,
+    PoissonEncoder,
+    RateSNN,
     RateSnnA2CPolicy,
     RateSnnTD3Policy,
-    SpikingQCritic,
 )
+from snn_bench.agents.policies.td3 import SpikingQCritic
+from snn_bench.agents.rate_snn import SIZES, TIMESTEPS
 from stable_baselines3 import A2C, TD3
 
 from snn_bench.counting import OpCounter

@@ -10,9 +10,8 @@ import nir
 import numpy as np
 import pytest
 import torch
-from snn_bench.agents import SddpgActor, export_sddpg_nir, sddpg_to_nir
+from snn_bench.agents import SddpgActor, SddpgPolicy, export_sddpg_nir, sddpg_to_nir
 from snn_bench.agents.sddpg import NAV_INPUT_SCALES, NAV_INPUT_SIGNED
-from snn_bench.agents.snn_policies import SddpgPolicy
 from stable_baselines3 import DDPG
 from test_nir_export import _simulate
 

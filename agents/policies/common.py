@@ -1,0 +1,136 @@
+"""What the policies share: the paper's layer sizes, separate actor and critic learning rates,
+and input validation in ``predict`` only.
+
+Separate actor and critic learning rates (the papers use e.g. 1e-4 and 1e-3; SB3 has one
+``learning_rate`` that it re-applies to every optimizer before each update): every policy
+takes ``actor_lr_scale``; the actor's parameters step with ``learning_rate * actor_lr_scale``,
+the critic's with ``learning_rate``. It is stored as ``lr_scale`` in the optimizer's parameter
+groups (so it survives SB3's learning-rate updates and is saved with the optimizer state) and
+applied by step hooks, for any ``optimizer_class``.
+
+Input checks. The spiking networks validate what a user feeds them
+(:class:`..common.CheckedNetwork`); inside a policy that check belongs to ``predict``, not to
+every training forward pass. The policies mark the networks they build with
+:func:`built_by_policy` and, through :class:`CheckedPredict`, validate each observation batch
+``predict`` gets, with the same errors.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Iterable
+from typing import Any, ClassVar
+
+import torch
+from gymnasium import spaces
+from stable_baselines3.common.policies import BaseModel, BasePolicy
+from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
+from torch import nn
+
+from ..common import CheckedNetwork
+
+PAPER_NET_ARCH = [256, 256]
+"""Hidden sizes of PopSAN's actor and critic (Tang et al., CoRL 2020)."""
+
+
+def built_by_policy(net: nn.Module) -> nn.Module:
+    """``net``, its per-call input check turned off if it is a :class:`..common.CheckedNetwork`
+    (the policy checks observations in ``predict`` instead)."""
+    if isinstance(net, CheckedNetwork):
+        net.check_inputs = False
+    return net
+
+
+class CheckedPredict:
+    """Policy mixin: ``predict`` validates each observation batch with the
+    :meth:`..common.CheckedNetwork.check` of the network that first sees it (ValueError for
+    a wrong shape or dtype or NaN/inf); training forward passes skip it."""
+
+    def _input_network(self) -> tuple[nn.Module, nn.Module]:
+        """The network the observation features reach first and the features extractor."""
+        raise NotImplementedError
+
+    def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> torch.Tensor:
+        net, extractor = self._input_network()
+        if isinstance(net, CheckedNetwork):
+            net.check(BaseModel.extract_features(self, observation, extractor))
+        return super()._predict(observation, deterministic)
+
+
+def _check_scale(value: float) -> float:
+    value = float(value)
+    if not (math.isfinite(value) and value > 0):
+        raise ValueError(f"actor_lr_scale must be a positive number, got {value}")
+    return value
+
+
+def _scale_lrs(optimizer: torch.optim.Optimizer, args: tuple, kwargs: dict) -> None:
+    optimizer.unscaled_lrs = [group["lr"] for group in optimizer.param_groups]
+    for group in optimizer.param_groups:
+        group["lr"] = group["lr"] * group.get("lr_scale", 1.0)
+
+
+def _restore_lrs(optimizer: torch.optim.Optimizer, args: tuple, kwargs: dict) -> None:
+    for group, lr in zip(optimizer.param_groups, optimizer.unscaled_lrs, strict=True):
+        group["lr"] = lr
+
+
+def make_optimizer(
+    policy: BasePolicy,
+    groups: Iterable[tuple[Iterable[nn.Parameter], float]],
+    lr_schedule: Schedule,
+) -> torch.optim.Optimizer:
+    """``policy.optimizer_class`` over parameter groups ``(params, lr_scale)``, whose step
+    uses ``lr * lr_scale`` for each group whatever ``lr`` SB3 sets."""
+    param_groups = [{"params": list(params), "lr_scale": scale} for params, scale in groups]
+    optimizer = policy.optimizer_class(
+        [group for group in param_groups if group["params"]],
+        lr=lr_schedule(1),
+        **policy.optimizer_kwargs,
+    )
+    optimizer.register_step_pre_hook(_scale_lrs)
+    optimizer.register_step_post_hook(_restore_lrs)
+    return optimizer
+
+
+class ActorLrScale:
+    """Policy mixin: ``net_arch`` defaults to :attr:`DEFAULT_NET_ARCH` and ``actor_lr_scale``
+    (validated, saved with the policy) is set before SB3's ``__init__`` builds the
+    optimizers in ``_build``."""
+
+    DEFAULT_NET_ARCH: ClassVar[list[int] | dict[str, list[int]]] = PAPER_NET_ARCH
+
+    def __init__(
+        self,
+        observation_space: spaces.Space,
+        action_space: spaces.Box,
+        lr_schedule: Schedule,
+        net_arch: list[int] | dict[str, list[int]] | None = None,
+        *,
+        actor_lr_scale: float = 1.0,
+        **kwargs: Any,
+    ):
+        self.actor_lr_scale = _check_scale(actor_lr_scale)
+        if net_arch is None:
+            net_arch = copy.deepcopy(self.DEFAULT_NET_ARCH)
+        super().__init__(observation_space, action_space, lr_schedule, net_arch, **kwargs)
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(actor_lr_scale=self.actor_lr_scale)
+        return data
+
+
+class PopSanOptions:
+    """Policy mixin: ``popsan_kwargs`` for the PopSAN actor network, kept (and saved) before
+    SB3's ``__init__`` builds the actor."""
+
+    def __init__(self, *args: Any, popsan_kwargs: dict[str, Any] | None = None, **kwargs: Any):
+        self.popsan_kwargs = dict(popsan_kwargs or {})
+        super().__init__(*args, **kwargs)
+
+    def _get_constructor_parameters(self) -> dict[str, Any]:
+        data = super()._get_constructor_parameters()
+        data.update(popsan_kwargs=self.popsan_kwargs)
+        return data
