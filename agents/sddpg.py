@@ -77,7 +77,7 @@ class SddpgActor(CheckedNetwork):
         dc, dv, vth, surrogate: the :class:`.neurons.CurrentLIF` of every layer.
         output_bias: None keeps PyTorch's default initialisation of every layer (Tang et
             al.'s code); a number sets the output layer's initial biases to it (see
-            :class:`.snn_policies.SddpgPolicy`, which trains with 0.26).
+            :class:`.policies.td3.SddpgPolicy`, which trains with 0.26).
 
     Attributes:
         encoder: :class:`.rate_coding.SignedRateEncoder` (24 channels by default).

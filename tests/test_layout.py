@@ -1,7 +1,9 @@
-"""Repository layout and the one-way import rule of ``shared/spec/README.md``.
+"""Repository layout, the one-way import rule and no import cycles.
 
 envs/ and agents/ never import the harness (``snn_bench`` modules other than
-``snn_bench.envs``/``snn_bench.agents``), and envs/ never imports agents/.
+``snn_bench.envs``/``snn_bench.agents``), and envs/ never imports agents/. No module of
+``snn_bench/``, ``envs/`` or ``agents/`` is part of an import cycle through module-level
+imports.
 """
 
 from __future__ import annotations
@@ -14,6 +16,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
+PACKAGES = {"snn_bench": "snn_bench", "envs": "snn_bench.envs", "agents": "snn_bench.agents"}
+"""Source folder -> the package it installs as (``pyproject.toml``'s ``package-dir``)."""
 ALLOWED_TOP_LEVEL = {
     "pyproject.toml",
     "README.md",
@@ -44,6 +48,109 @@ def _imported_modules(path: Path, package: str) -> list[str]:
             names.append(module)
             names.extend(f"{module}.{alias.name}" for alias in node.names)
     return names
+
+
+def _module_name(path: Path, root: Path, package: str) -> str:
+    parts = [*package.split("."), *path.relative_to(root).with_suffix("").parts]
+    return ".".join(parts[:-1] if parts[-1] == "__init__" else parts)
+
+
+def _module_level_imports(path: Path, name: str, is_package: bool) -> list[tuple[str, str]]:
+    """``(module, imported name)`` of each import that runs when module ``name`` is imported:
+    statements at module level (inside ``if``/``try`` blocks too), not in functions or
+    classes; relative imports resolved."""
+    own = name.split(".") if is_package else name.split(".")[:-1]  # the containing package
+    found: list[tuple[str, str]] = []
+
+    def visit(statements: list[ast.stmt]) -> None:
+        for node in statements:
+            if isinstance(node, ast.Import):
+                found.extend((alias.name, "") for alias in node.names)
+            elif isinstance(node, ast.ImportFrom):
+                base = own[: len(own) - node.level + 1] if node.level else []
+                module = ".".join([*base, *([node.module] if node.module else [])])
+                found.extend((module, alias.name) for alias in node.names)
+            elif not isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+                for field in ("body", "orelse", "finalbody", "handlers"):
+                    visit(getattr(node, field, []))
+
+    visit(ast.parse(path.read_text(), filename=str(path)).body)
+    return found
+
+
+def import_graph(folders: dict[Path, str]) -> dict[str, set[str]]:
+    """Module -> the modules of ``folders`` (source folder -> package) it imports at module
+    level. ``from M import x`` imports the module ``M.x`` if there is one, else ``M``; a
+    module's own ancestor packages (already being imported) are left out."""
+    files = {
+        _module_name(path, root, package): path
+        for root, package in folders.items()
+        for path in sorted(root.rglob("*.py"))
+    }
+    graph: dict[str, set[str]] = {}
+    for name, path in files.items():
+        edges = set()
+        for module, attribute in _module_level_imports(path, name, path.name == "__init__.py"):
+            target = f"{module}.{attribute}" if f"{module}.{attribute}" in files else module
+            ancestor = name == target or name.startswith(f"{target}.")
+            if target in files and not ancestor:
+                edges.add(target)
+        graph[name] = edges
+    return graph
+
+
+def import_cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of ``graph`` with more than one module (Tarjan)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    cycles: list[list[str]] = []
+
+    def connect(node: str) -> None:
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        for succ in sorted(graph[node]):
+            if succ not in index:
+                connect(succ)
+                low[node] = min(low[node], low[succ])
+            elif succ in stack:
+                low[node] = min(low[node], index[succ])
+        if low[node] == index[node]:
+            component = []
+            while not component or component[-1] != node:
+                component.append(stack.pop())
+            if len(component) > 1:
+                cycles.append(sorted(component))
+
+    for node in sorted(graph):
+        if node not in index:
+            connect(node)
+    return cycles
+
+
+def test_no_import_cycles():
+    graph = import_graph({ROOT / folder: package for folder, package in PACKAGES.items()})
+    assert "snn_bench.agents.nir_export" in graph and "snn_bench.envs" in graph
+    assert "snn_bench.agents.popsan" in graph["snn_bench.agents.nir_export"]
+    assert import_cycles(graph) == []
+
+
+def test_the_cycle_check_catches_a_cycle(tmp_path):
+    pkg = tmp_path / "pkg"
+    (pkg / "sub").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("from .a import A\n")
+    (pkg / "a.py").write_text("from .sub.b import B\nA = 1\n")
+    (pkg / "sub" / "__init__.py").write_text("")
+    (pkg / "sub" / "b.py").write_text(
+        "try:\n    from .. import c\nexcept ImportError:\n    pass\n"
+        "def f():\n    from ..a import A\n"
+    )
+    (pkg / "c.py").write_text("from pkg import a\n")
+    graph = import_graph({pkg: "pkg"})
+    assert graph["pkg.sub.b"] == {"pkg.c"}  # the function-level import does not count
+    assert import_cycles(graph) == [["pkg.a", "pkg.c", "pkg.sub.b"]]
+    (pkg / "c.py").write_text("import os\n")
+    assert import_cycles(import_graph({pkg: "pkg"})) == []
 
 
 def _violations(folder: str, forbidden) -> list[str]:

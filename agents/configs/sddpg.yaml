@@ -32,4 +32,4 @@ hyperparameters:
       qf: [512, 512, 512]         # paper: critic_net_dim
     actor_lr_scale: 0.1           # paper: actor_lr 1e-5 = 0.1 x critic's 1e-4
 # Not a value here: SddpgPolicy starts the actor's two output biases at 0.26 (chosen, documented
-# in agents/snn_policies.py; the paper keeps PyTorch's default initialisation).
+# in agents/policies/td3.py; the paper keeps PyTorch's default initialisation).
