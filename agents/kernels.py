@@ -7,7 +7,7 @@ compiled loop (numba, for float32/float64 tensors on the CPU) or in a tight loop
 torch ops (any other device or dtype), and computes the backward pass through time by hand.
 
 Exactness contract: every function here performs, element by element, the same floating-point
-operations in the same order as the step-by-step definitions (``agents.md``) evaluated by
+operations in the same order as the step-by-step definitions (:mod:`.neurons`) evaluated by
 autograd, including where two gradient contributions meet (IEEE addition is commutative, and
 no value here receives more than two contributions, except an encoder activation, which sums
 its ``T`` contributions last step first, as autograd's engine does). Outputs and gradients are

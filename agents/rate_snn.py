@@ -19,7 +19,7 @@ Encoders (:mod:`.rate_coding`):
 
 Either way the connection layers have the shapes of an MLP with hidden sizes ``hidden``
 (:meth:`RateSNN.connection_layers`), the same as its DNN twin. Sizes (this project's choice;
-the spec only says "small" and "large" with layers of 128): :data:`SIZES`, ``small`` = one
+the paper only names "small" and "large" with layers of 128): :data:`SIZES`, ``small`` = one
 hidden layer of 128, ``large`` = two. ``T`` is one of :data:`TIMESTEPS` (4, 8, 16).
 
 Neurons: :class:`.neurons.IF` (``vth`` 1.0, reset by subtraction, rectangular surrogate) in

@@ -1,4 +1,4 @@
-"""Spiking neuron modules against hand-computed sequences (``shared/spec/agents.md``)."""
+"""Spiking neuron modules against hand-computed sequences of their documented equations."""
 
 from __future__ import annotations
 

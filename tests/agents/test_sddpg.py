@@ -60,7 +60,8 @@ def test_input_channels_are_tang_et_als():
 
 
 def reference_actions(actor: SddpgActor, spikes: torch.Tensor) -> torch.Tensor:
-    """The step-by-step definition of ``agents.md`` on given input spikes ``[T, B, 24]``."""
+    """The step-by-step current-LIF definition (``snn_bench.agents.neurons``) on given input
+    spikes ``[T, B, 24]``."""
     state = [None] * len(actor.layers)
     total = 0
     for s in spikes:

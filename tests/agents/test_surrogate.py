@@ -14,7 +14,7 @@ U = torch.linspace(-2.0, 2.0, 401, dtype=torch.float64)
 
 
 def _formula(name: str, u: np.ndarray, p: float) -> np.ndarray:
-    """``agents.md`` / the module table, evaluated independently in NumPy."""
+    """The module table of ``snn_bench.agents.surrogate``, evaluated independently in NumPy."""
     if name == "rectangular":
         return (np.abs(u) < p).astype(float)
     if name == "fast_sigmoid":

@@ -1,8 +1,8 @@
-"""Time batching is bit-for-bit the step-by-step definition (``shared/spec/agents.md``).
+"""Time batching is bit-for-bit the step-by-step definition (``snn_bench.agents.neurons``).
 
-The reference here is a naive loop written from the spec's equations: for every timestep, for
-every layer, the ``nn.Linear`` on that step's spikes, then the neuron update, all through
-autograd (surrogates as their ``torch.autograd.Function``). The implementation runs each
+The reference here is a naive loop written from the neurons' documented equations: for every
+timestep, for every layer, the ``nn.Linear`` on that step's spikes, then the neuron update, all
+through autograd (surrogates as their ``torch.autograd.Function``). The implementation runs each
 matrix product once over all ``T`` steps and the neuron recurrence fused over time with a
 hand-written backward pass. Outputs and gradients must be ``torch.equal``.
 
