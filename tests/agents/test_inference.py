@@ -4,12 +4,16 @@ from __future__ import annotations
 
 import copy
 
+import gymnasium as gym
 import numpy as np
 import pytest
 import torch
 from snn_bench.agents import make_model, policy_fn
 from snn_bench.agents.inference import PolicyFn
 from torch import nn
+
+from snn_bench.evaluation import evaluate
+from snn_bench.quantize import evaluate_quantized
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
@@ -96,3 +100,19 @@ def test_bad_arguments():
         policy_fn(model, deterministic=1)
     with pytest.raises(ValueError, match="network must be an SB3 policy"):
         policy_fn(model, network=nn.Linear(3, 1))
+
+
+def test_quantised_copy_of_a_model_acts_with_the_models_normalisation():
+    model = _trained()
+    seen = []
+
+    def act(network, obs):
+        seen.append(network)
+        return policy_fn(model, network=network)(obs)
+
+    result = evaluate_quantized(
+        lambda: gym.make("Pendulum-v1", max_episode_steps=20), model.policy, 1, act=act
+    )
+    assert seen[0] is model.policy and seen[-1] is not model.policy  # full, then the 8-bit copy
+    full = evaluate(gym.make("Pendulum-v1", max_episode_steps=20), policy_fn(model), 1)
+    assert result["full_precision"]["reward"]["returns"] == full["reward"]["returns"]
