@@ -97,10 +97,10 @@ def cell_key(
             with string keys of JSON values (str, finite number, bool, None, list, mapping).
     """
     parts = []
-    for label, name, kwargs in (
-        ("env_id", env_id, env_kwargs),
-        ("agent", agent, agent_overrides),
-        ("budget", budget, None),
+    for label, name, kwargs_label, kwargs in (
+        ("env_id", env_id, "env_kwargs", env_kwargs),
+        ("agent", agent, "agent_overrides", agent_overrides),
+        ("budget", budget, "", None),
     ):
         if not isinstance(name, str) or not name or "|" in name or name != "".join(name.split()):
             raise ValueError(
@@ -110,8 +110,8 @@ def cell_key(
             parts.append(name)
             continue
         if not isinstance(kwargs, Mapping):
-            raise ValueError(f"cell_key: {label} kwargs must be a mapping, got {kwargs!r}")
-        canonical = _canonical(kwargs, f"{label} kwargs")
+            raise ValueError(f"cell_key: {kwargs_label} must be a mapping, got {kwargs!r}")
+        canonical = _canonical(kwargs, kwargs_label)
         text = json.dumps(canonical, sort_keys=True, separators=(",", ":"), ensure_ascii=False)
         parts.append(f"{name} {text}" if canonical else name)
     return " | ".join(parts)

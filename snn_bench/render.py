@@ -40,7 +40,7 @@ import math
 import re
 from collections import defaultdict
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -49,6 +49,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.ticker import NullFormatter
+from scipy.sparse.linalg import ArpackNoConvergence, svds
 
 from . import leaderboard
 
@@ -61,8 +62,10 @@ MARKDOWN_NAME = "leaderboard.md"
 HTML_NAME = "index.html"
 MAX_PANELS = 12
 MAX_PCA_CELLS = 4
-MAX_POINTS = 2000
+MAX_POINTS = 1000
 """Trace series longer than this are subsampled evenly for drawing."""
+PHASE_ALPHA = 0.6
+"""The alpha of the paper's phase portraits (Naya et al. 2021, Figs. 5-7): drawn first."""
 
 _SNN_COLOR = "tab:orange"
 _DNN_COLOR = "tab:blue"
@@ -75,6 +78,21 @@ class Board:
 
     path: Path
     data: dict
+    _trace_cache: dict[str, dict | str] = field(default_factory=dict, compare=False, repr=False)
+
+    def trace(self, name: str) -> dict | str:
+        """The parsed trace file ``name`` (relative to this file's folder, or absolute), or why
+        it cannot be read; each file is read once."""
+        if name not in self._trace_cache:
+            path = Path(name) if Path(name).is_absolute() else self.path.parent / name
+            try:
+                parsed = json.loads(path.read_text(encoding="utf-8"))
+                self._trace_cache[name] = (
+                    parsed if isinstance(parsed, dict) else "not a JSON object"
+                )
+            except (OSError, ValueError) as error:
+                self._trace_cache[name] = str(error)
+        return self._trace_cache[name]
 
     @property
     def anchor(self) -> str:
@@ -384,7 +402,9 @@ def _panel_title(entry: Mapping) -> str:
 
 
 def _energy_point(entry: Mapping) -> tuple[str, float] | None:
-    energy = entry["energy"]
+    """The entry's energy per inference to plot: on ``loihi`` for a spiking agent, on ``cpu``
+    for a DNN, else on its first profile by name; None without a positive energy."""
+    energy = {name: joules for name, joules in entry["energy"].items() if joules > 0}
     preferred = SNN_PROFILE if entry["spiking"] else DNN_PROFILE
     if preferred in energy:
         return preferred, float(energy[preferred])
@@ -440,7 +460,7 @@ def plots(board: Board) -> list[Plot]:
 def _svg(figure: Figure, salt: str) -> str:
     buffer = io.StringIO()
     with matplotlib.rc_context({"svg.hashsalt": salt, "svg.fonttype": "path"}):
-        figure.savefig(buffer, format="svg", bbox_inches="tight", metadata={"Date": None})
+        figure.savefig(buffer, format="svg", metadata={"Date": None})
     text = buffer.getvalue()
     text = text[text.index("<svg") :]
     return re.sub(r"<metadata>.*?</metadata>", "", text, flags=re.S)
@@ -522,6 +542,8 @@ def _reward_vs_energy(board: Board) -> tuple[Figure | None, str | None]:
         for entry in published.get(groups[env][0]["env_id"], []):
             color = _SNN_COLOR if entry["spiking"] else _DNN_COLOR
             for profile, joules in entry["energy"].items():
+                if joules <= 0:
+                    continue
                 if entry["metrics"]["reward"] is None:
                     ax.axvline(joules, color=color, linestyle=":", linewidth=1)
                     ax.annotate(
@@ -635,31 +657,40 @@ def _success_rates(board: Board) -> tuple[Figure | None, str | None]:
 
 
 def _traces(
-    board: Board, needed: Sequence[str], optional: Sequence[str] = ()
-) -> tuple[list[tuple[dict, dict[str, np.ndarray]]], list[str]]:
-    """The entries whose trace file has every field of ``needed`` (and what it has of
-    ``optional``) as float arrays with one row per step; and notes on the traces that are named
-    but missing, unreadable or malformed."""
-    found, problems = [], []
-    for entry in board.data["entries"]:
+    board: Board,
+    needed: Sequence[str],
+    optional: Sequence[str] = (),
+    limit: int = MAX_PANELS,
+    order: Callable[[dict], Any] = lambda e: (e["source"], _display_order(e)),
+) -> tuple[list[tuple[dict, dict[str, np.ndarray]]], int, list[str]]:
+    """In ``order``, the first ``limit`` entries whose trace has every field of ``needed``
+    (and what it has of ``optional``) as float arrays with one row per step; how many entries
+    have such a trace; and notes on the traces that are named but missing, unreadable or
+    malformed."""
+    found, count, problems = [], 0, []
+    for entry in sorted(board.data["entries"], key=order):
         name = entry.get("trace")
         if not name:
             continue
-        path = Path(name) if Path(name).is_absolute() else board.path.parent / name
+        trace = board.trace(name)
+        if isinstance(trace, str):
+            problems.append(f"{entry['key']}: trace {name} unreadable ({trace})")
+            continue
+        if not all(k in trace for k in needed):
+            continue
+        count += 1
+        if len(found) == limit:
+            continue
         try:
-            trace = json.loads(path.read_text(encoding="utf-8"))
-            if not isinstance(trace, dict):
-                raise ValueError("not a JSON object")
-            if not all(k in trace for k in needed):
-                continue
             fields = {
                 k: np.asarray(trace[k], dtype=float) for k in (*needed, *optional) if k in trace
             }
-        except (OSError, ValueError, TypeError) as error:
-            problems.append(f"{entry['key']}: trace {name} unreadable ({error})")
+        except (ValueError, TypeError) as error:
+            problems.append(f"{entry['key']}: trace {name} malformed ({error})")
+            count -= 1
             continue
         found.append((entry, fields))
-    return found, problems
+    return found, count, problems
 
 
 def _trace_note(problems: Sequence[str]) -> str | None:
@@ -673,7 +704,11 @@ def _thin(array: np.ndarray) -> np.ndarray:
 
 
 def _phase_portraits(board: Board) -> tuple[Figure | None, str | None]:
-    found, problems = _traces(board, ("torso_height", "torso_vertical_velocity"))
+    found, count, problems = _traces(
+        board,
+        ("torso_height", "torso_vertical_velocity"),
+        order=lambda e: (e["env_kwargs"].get("alpha") != PHASE_ALPHA, _display_order(e)),
+    )
     if not found:
         reason = "Not drawn: no entry has a trace with torso_height and torso_vertical_velocity."
         return None, " ".join(filter(None, (reason, _trace_note(problems))))
@@ -690,8 +725,7 @@ def _phase_portraits(board: Board) -> tuple[Figure | None, str | None]:
     found = drawable
     if not found:
         return None, _trace_note(problems)
-    found.sort(key=lambda pair: (pair[0]["env_kwargs"].get("alpha", 0), _agent_label(pair[0])))
-    shown = found[:MAX_PANELS]
+    shown = found
     figure, axes = _panels(len(shown), width=3.6, height=3.2)
     for ax, (entry, trace) in zip(axes, shown, strict=True):
         height, velocity = _thin(trace["torso_height"]), _thin(trace["torso_vertical_velocity"])
@@ -703,14 +737,23 @@ def _phase_portraits(board: Board) -> tuple[Figure | None, str | None]:
             ylabel="dz/dt (m/s)",
         )
         ax.title.set_fontsize("x-small")
-    return figure, " ".join(filter(None, (_more_note(len(found)), _trace_note(problems)))) or None
+    return figure, " ".join(filter(None, (_more_note(count), _trace_note(problems)))) or None
 
 
 def principal_components(data: np.ndarray, count: int = 2) -> np.ndarray:
-    """Project ``data`` (samples x features) on its first ``count`` principal components (SVD
-    of the centred data); components beyond the data's rank are zero."""
+    """Project ``data`` (samples x features) on its first ``count`` principal components of the
+    centred data; components beyond the data's rank are zero. Large data use ARPACK's partial
+    SVD (``scipy.sparse.linalg.svds``, tolerance 1e-3: plot precision), small data the full
+    SVD; a component's sign is arbitrary."""
     centred = data - data.mean(axis=0)
-    _, _, vt = np.linalg.svd(centred, full_matrices=False)
+    if min(centred.shape) > count + 1 and np.any(centred):
+        try:
+            _, values, vt = svds(centred, k=count, tol=1e-3, random_state=0)
+            vt = vt[np.argsort(values)[::-1]]
+        except ArpackNoConvergence:
+            vt = np.linalg.svd(centred, full_matrices=False)[2]
+    else:
+        vt = np.linalg.svd(centred, full_matrices=False)[2]
     projected = centred @ vt[:count].T
     if projected.shape[1] < count:
         projected = np.hstack([projected, np.zeros((len(data), count - projected.shape[1]))])
@@ -718,13 +761,16 @@ def principal_components(data: np.ndarray, count: int = 2) -> np.ndarray:
 
 
 def _observation_pca(board: Board) -> tuple[Figure | None, str | None]:
-    found, problems = _traces(
-        board, ("observations", "encoder_spikes"), optional=("encoder_spikes_untrained",)
+    found, count, problems = _traces(
+        board,
+        ("observations", "encoder_spikes"),
+        optional=("encoder_spikes_untrained",),
+        limit=MAX_PCA_CELLS,
     )
     if not found:
         reason = "Not drawn: no entry has a trace with observations and encoder_spikes."
         return None, " ".join(filter(None, (reason, _trace_note(problems))))
-    shown = found[:MAX_PCA_CELLS]
+    shown = found
     figure = Figure(figsize=(11, 3.4 * len(shown)), layout="constrained")
     axes = figure.subplots(len(shown), 3, squeeze=False)
     panels = (
@@ -733,14 +779,14 @@ def _observation_pca(board: Board) -> tuple[Figure | None, str | None]:
         ("encoder_spikes", "(c) trained encoder"),
     )
     for row, (entry, trace) in zip(axes, shown, strict=True):
-        for ax, (field, title) in zip(row, panels, strict=True):
+        for ax, (name, title) in zip(row, panels, strict=True):
             ax.set_title(
                 f"{title}\n{_series_label(entry)}, {_panel_title(entry)}", fontsize="x-small"
             )
-            if field not in trace:
+            if name not in trace:
                 ax.text(0.5, 0.5, "not in the trace", ha="center", transform=ax.transAxes)
                 continue
-            data = _thin(trace[field].reshape(len(trace[field]), -1))
+            data = _thin(trace[name].reshape(len(trace[name]), -1))
             if data.shape[0] < 3 or data.shape[1] < 1:
                 ax.text(0.5, 0.5, "too few steps", ha="center", transform=ax.transAxes)
                 continue
@@ -754,9 +800,7 @@ def _observation_pca(board: Board) -> tuple[Figure | None, str | None]:
                 rasterized=True,
             )
             ax.set(xlabel="PC 1", ylabel="PC 2")
-    notes = [
-        f"Colour: step in the episode. Only {MAX_PCA_CELLS} of {len(found)} cells drawn."
-        if len(found) > MAX_PCA_CELLS
-        else "Colour: step in the episode."
-    ]
-    return figure, " ".join(filter(None, (*notes, _trace_note(problems))))
+    note = "Colour: step in the episode."
+    if count > len(found):
+        note += f" Only the first {len(found)} of {count} cells with a trace are drawn."
+    return figure, " ".join(filter(None, (note, _trace_note(problems))))

@@ -218,10 +218,10 @@ def test_cell_key_is_readable_canonical_and_stable():
         (("", {}, "sac", {}, "smoke"), "env_id"),
         (("E-v0", {}, "s a c", {}, "smoke"), "agent"),
         (("E-v0", {}, "sac", {}, "a|b"), "budget"),
-        (("E-v0", [("alpha", 1)], "sac", {}, "smoke"), "env_id kwargs must be a mapping"),
+        (("E-v0", [("alpha", 1)], "sac", {}, "smoke"), "env_kwargs must be a mapping"),
         (("E-v0", {"alpha": float("nan")}, "sac", {}, "smoke"), "finite"),
         (("E-v0", {1: 2}, "sac", {}, "smoke"), "keys must be strings"),
-        (("E-v0", {}, "sac", {"net": object()}, "smoke"), "JSON value"),
+        (("E-v0", {}, "sac", {"net": object()}, "smoke"), "agent_overrides.net must be a JSON"),
     ],
 )
 def test_cell_key_rejects_bad_input(args, match):
@@ -613,3 +613,41 @@ def test_importing_leaderboard_loads_neither_torch_nor_matplotlib():
         [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True
     )
     assert result.stdout.strip() == "[]"
+
+
+def test_principal_components_match_the_full_svd_up_to_sign():
+    import numpy as np
+
+    from snn_bench.render import principal_components
+
+    rng = np.random.default_rng(3)
+    latent = rng.normal(size=(300, 2)) * [5.0, 2.0]
+    data = latent @ rng.normal(size=(2, 40)) + 0.01 * rng.normal(size=(300, 40))
+    centred = data - data.mean(axis=0)
+    expected = centred @ np.linalg.svd(centred, full_matrices=False)[2][:2].T
+    assert np.allclose(np.abs(principal_components(data)), np.abs(expected), atol=1e-3)
+    column = principal_components(np.arange(10.0).reshape(10, 1))
+    assert column.shape == (10, 2) and np.all(column[:, 1] == 0)
+    assert np.allclose(np.abs(column[:, 0]), np.abs(np.arange(10.0) - 4.5))
+
+
+def test_malformed_or_missing_traces_are_noted_and_skipped(tmp_path):
+    ragged = _write_trace(
+        tmp_path, "ragged.json", torso_height=[0.5, 0.6, 0.5], torso_vertical_velocity=[0.1, 0.0]
+    )
+    (tmp_path / "broken.json").write_text("{torso")
+    text = _write_trace(tmp_path, "text.json", observations="abc", encoder_spikes=[[1, 0]])
+    entries = [
+        measured_entry(HEXAPOD, "sac", env_kwargs={"alpha": 0.6}, trace=ragged),
+        measured_entry(HEXAPOD, "td3", env_kwargs={"alpha": 0.6}, trace="broken.json"),
+        measured_entry(HEXAPOD, "popsan-td3", spiking=True, trace=text),
+    ]
+    path = tmp_path / "hexapod-alpha.json"
+    leaderboard.merge(path, entries, "hexapod-alpha", "smoke")
+    assert leaderboard.main(["render", str(path)]) == 0
+    figures = _figures((tmp_path / "index.html").read_text())
+    portraits = figures["hexapod-alpha-com-phase-portraits"]
+    assert "<svg" not in portraits and "equal-length" in portraits
+    assert "broken.json unreadable" in portraits
+    pca = figures["hexapod-alpha-observation-pca"]
+    assert "<svg" not in pca and "text.json malformed" in pca
