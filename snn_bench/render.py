@@ -590,6 +590,9 @@ def _alpha_plot(
     measured, published = _hexapod_rows(board, "measured"), _hexapod_rows(board, "published")
     if not measured and not published:
         return None, f"Not drawn: no {HEXAPOD_ENV_ID} entry with an alpha."
+    agents = sorted({e["agent"] for e in measured + published})
+    colors = {agent: f"C{i % 10}" for i, agent in enumerate(agents)}
+    longest = max((e["steps"] or 0 for e in published), default=0)
     figure = Figure(figsize=(11, 4), layout="constrained")
     left, right = figure.subplots(1, 2, sharey=True)
     for ax, rows, title in (
@@ -604,14 +607,30 @@ def _alpha_plot(
             series.sort(key=lambda e: e["env_kwargs"]["alpha"])
             alphas = [e["env_kwargs"]["alpha"] for e in series]
             values = [e["metrics"][metric] for e in series]
-            style = "-o" if series[0]["spiking"] else "--s"
+            first = series[0]
+            style = "-o" if first["spiking"] else "--s"
+            color = colors[first["agent"]]
+            shorter = first["source"] == "published" and (first["steps"] or 0) < longest
             mean = [np.nan if v is None else v["mean"] for v in values]
             std = [0.0 if v is None or v["std"] is None else v["std"] for v in values]
-            line = ax.errorbar(alphas, mean, yerr=std, fmt=style, label=label, markersize=4)
+            ax.errorbar(
+                alphas,
+                mean,
+                yerr=std,
+                fmt=style,
+                label=label,
+                markersize=4,
+                color=color,
+                alpha=0.45 if shorter else 1.0,
+            )
             missing = [a for a, v in zip(alphas, values, strict=True) if v is None]
-            ax.plot(missing, [0.0] * len(missing), "x", color=line[0].get_color(), markersize=8)
+            ax.plot(missing, [0.0] * len(missing), "x", color=color, markersize=8)
         ax.legend(fontsize="xx-small", ncol=2)
-    figure.suptitle("x at zero: no value (did not walk)", fontsize="small")
+    figure.suptitle(
+        "one colour per agent; solid: SNN, dashed: DNN; faint: the paper's shorter training; "
+        "x at zero: no value (did not walk)",
+        fontsize="small",
+    )
     return figure, None if measured else "No measured hexapod rows yet: the paper's side only."
 
 
