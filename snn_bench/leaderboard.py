@@ -540,7 +540,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"snn_bench.leaderboard: {error}", file=sys.stderr)
         return 2
     except OSError as error:
-        print(f"snn_bench.leaderboard: {error.filename}: {error.strerror}", file=sys.stderr)
+        where = f"{error.filename}: " if error.filename else ""
+        print(f"snn_bench.leaderboard: {where}{error.strerror or error}", file=sys.stderr)
         return 2
 
 

@@ -590,7 +590,15 @@ def test_render_bad_input_exits_2_with_one_line_naming_it(tmp_path, capsys, monk
     assert leaderboard.main(["render", str(broken)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and str(broken) in err and "not valid JSON" in err
-    monkeypatch.chdir(tmp_path)
+    good = tmp_path / "good.json"
+    leaderboard.merge(good, leaderboard.published_entries("navigation"), "navigation", "paper")
+    blocker = tmp_path / "a-file"
+    blocker.write_text("")
+    assert leaderboard.main(["render", str(good), "--out", str(blocker / "site")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and str(blocker / "site") in err
+    (tmp_path / "empty").mkdir()
+    monkeypatch.chdir(tmp_path / "empty")
     assert leaderboard.main(["render"]) == 2
     assert "no leaderboard files" in capsys.readouterr().err
     result = subprocess.run(
@@ -651,3 +659,15 @@ def test_malformed_or_missing_traces_are_noted_and_skipped(tmp_path):
     assert "broken.json unreadable" in portraits
     pca = figures["hexapod-alpha-observation-pca"]
     assert "<svg" not in pca and "text.json malformed" in pca
+
+
+def test_merge_gives_up_when_another_writer_keeps_the_lock(tmp_path):
+    import filelock
+
+    path = tmp_path / "quick.json"
+    held = filelock.FileLock(f"{path}.lock")
+    with held, pytest.raises(leaderboard.LeaderboardError, match="another writer holds"):
+        leaderboard.merge(
+            path, [measured_entry(HEXAPOD, "sac")], "quick", "smoke", lock_timeout_s=0.2
+        )
+    assert not path.exists()
