@@ -23,12 +23,15 @@ Plots, per leaderboard file
       trace files.
 
 Trace files
-    An entry's optional ``trace`` names a JSON file (relative to its leaderboard file's folder,
-    or absolute) with any of: ``torso_height`` and ``torso_vertical_velocity`` (numbers per
-    step, one evaluation episode of the hexapod); ``observations`` (per step, the raw
-    observation vector), ``encoder_spikes`` (per step, the trained encoder's spike output,
-    flattened) and ``encoder_spikes_untrained`` (the same through the untrained encoder). A
-    missing or unreadable trace is named in the plot's note and skipped.
+    An entry's optional ``trace`` names the JSON file ``snn_bench.train`` writes per cell
+    (``trace.json``; relative to its leaderboard file's folder, or absolute) with any of:
+    ``com``: ``height_m`` and ``vertical_velocity_m_s``, the torso's height and vertical
+    velocity per step of one evaluation episode of the hexapod; ``pca``: ``raw`` (the
+    observations), ``encoded`` (the trained encoder's spike counts) and optionally
+    ``untrained`` (the same observations through the untrained encoder), each with
+    ``components`` (the first two principal components per step) and optionally
+    ``explained_variance_ratio``. A missing, unreadable or malformed trace is named in the
+    plot's note and skipped.
 """
 
 from __future__ import annotations
@@ -49,7 +52,6 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 from matplotlib.ticker import NullFormatter
-from scipy.sparse.linalg import ArpackNoConvergence, svds
 
 from . import leaderboard
 
@@ -677,15 +679,15 @@ def _success_rates(board: Board) -> tuple[Figure | None, str | None]:
 
 def _traces(
     board: Board,
-    needed: Sequence[str],
-    optional: Sequence[str] = (),
+    needed: Sequence[tuple[str, ...]],
+    optional: Sequence[tuple[str, ...]] = (),
     limit: int = MAX_PANELS,
     order: Callable[[dict], Any] = lambda e: (e["source"], _display_order(e)),
-) -> tuple[list[tuple[dict, dict[str, np.ndarray]]], int, list[str]]:
+) -> tuple[list[tuple[dict, dict[tuple[str, ...], np.ndarray]]], int, list[str]]:
     """In ``order``, the first ``limit`` entries whose trace has every field of ``needed``
-    (and what it has of ``optional``) as float arrays with one row per step; how many entries
-    have such a trace; and notes on the traces that are named but missing, unreadable or
-    malformed."""
+    (paths into the trace's JSON, and what it has of ``optional``) as float arrays with one
+    row per step; how many entries have such a trace; and notes on the traces that are named
+    but missing, unreadable or malformed."""
     found, count, problems = [], 0, []
     for entry in sorted(board.data["entries"], key=order):
         name = entry.get("trace")
@@ -695,14 +697,16 @@ def _traces(
         if isinstance(trace, str):
             problems.append(f"{entry['key']}: trace {name} unreadable ({trace})")
             continue
-        if not all(k in trace for k in needed):
+        if not all(_dig(trace, path) is not None for path in needed):
             continue
         count += 1
         if len(found) == limit:
             continue
         try:
             fields = {
-                k: np.asarray(trace[k], dtype=float) for k in (*needed, *optional) if k in trace
+                path: np.asarray(_dig(trace, path), dtype=float)
+                for path in (*needed, *optional)
+                if _dig(trace, path) is not None
             }
         except (ValueError, TypeError) as error:
             problems.append(f"{entry['key']}: trace {name} malformed ({error})")
@@ -710,6 +714,15 @@ def _traces(
             continue
         found.append((entry, fields))
     return found, count, problems
+
+
+def _dig(data: Any, path: Sequence[str]) -> Any:
+    """``data[path[0]][path[1]]...``, or None where a level is missing."""
+    for key in path:
+        if not isinstance(data, Mapping) or key not in data:
+            return None
+        data = data[key]
+    return data
 
 
 def _trace_note(problems: Sequence[str]) -> str | None:
@@ -725,20 +738,20 @@ def _thin(array: np.ndarray) -> np.ndarray:
 def _phase_portraits(board: Board) -> tuple[Figure | None, str | None]:
     found, count, problems = _traces(
         board,
-        ("torso_height", "torso_vertical_velocity"),
+        (_HEIGHT, _VELOCITY),
         order=lambda e: (e["env_kwargs"].get("alpha") != PHASE_ALPHA, _display_order(e)),
     )
     if not found:
-        reason = "Not drawn: no entry has a trace with torso_height and torso_vertical_velocity."
+        reason = "Not drawn: no entry has a trace with com.height_m and com.vertical_velocity_m_s."
         return None, " ".join(filter(None, (reason, _trace_note(problems))))
     drawable = []
     for entry, trace in found:
-        height, velocity = trace["torso_height"], trace["torso_vertical_velocity"]
+        height, velocity = trace[_HEIGHT], trace[_VELOCITY]
         if height.ndim == 1 and height.shape == velocity.shape and len(height) >= 2:
             drawable.append((entry, trace))
         else:
             problems.append(
-                f"{entry['key']}: torso_height and torso_vertical_velocity must be "
+                f"{entry['key']}: com.height_m and com.vertical_velocity_m_s must be "
                 "equal-length lists of at least 2 numbers"
             )
     found = drawable
@@ -747,7 +760,7 @@ def _phase_portraits(board: Board) -> tuple[Figure | None, str | None]:
     shown = found
     figure, axes = _panels(len(shown), width=3.6, height=3.2)
     for ax, (entry, trace) in zip(axes, shown, strict=True):
-        height, velocity = _thin(trace["torso_height"]), _thin(trace["torso_vertical_velocity"])
+        height, velocity = _thin(trace[_HEIGHT]), _thin(trace[_VELOCITY])
         color = _SNN_COLOR if entry["spiking"] else _DNN_COLOR
         ax.plot(height, velocity, linewidth=0.6, color=color)
         ax.set(
@@ -759,57 +772,49 @@ def _phase_portraits(board: Board) -> tuple[Figure | None, str | None]:
     return figure, " ".join(filter(None, (_more_note(count), _trace_note(problems)))) or None
 
 
-def principal_components(data: np.ndarray, count: int = 2) -> np.ndarray:
-    """Project ``data`` (samples x features) on its first ``count`` principal components of the
-    centred data; components beyond the data's rank are zero. Large data use ARPACK's partial
-    SVD (``scipy.sparse.linalg.svds``, tolerance 1e-3: plot precision), small data the full
-    SVD; a component's sign is arbitrary."""
-    centred = data - data.mean(axis=0)
-    if min(centred.shape) > count + 1 and np.any(centred):
-        try:
-            _, values, vt = svds(centred, k=count, tol=1e-3, random_state=0)
-            vt = vt[np.argsort(values)[::-1]]
-        except ArpackNoConvergence:
-            vt = np.linalg.svd(centred, full_matrices=False)[2]
-    else:
-        vt = np.linalg.svd(centred, full_matrices=False)[2]
-    projected = centred @ vt[:count].T
-    if projected.shape[1] < count:
-        projected = np.hstack([projected, np.zeros((len(data), count - projected.shape[1]))])
-    return projected
+_HEIGHT = ("com", "height_m")
+_VELOCITY = ("com", "vertical_velocity_m_s")
+_PCA_PANELS = (
+    ("raw", "(a) raw observations"),
+    ("untrained", "(b) untrained encoder"),
+    ("encoded", "(c) trained encoder"),
+)
 
 
 def _observation_pca(board: Board) -> tuple[Figure | None, str | None]:
     found, count, problems = _traces(
         board,
-        ("observations", "encoder_spikes"),
-        optional=("encoder_spikes_untrained",),
+        (("pca", "raw", "components"), ("pca", "encoded", "components")),
+        optional=[
+            ("pca", part, field)
+            for part, _ in _PCA_PANELS
+            for field in ("components", "explained_variance_ratio")
+        ],
         limit=MAX_PCA_CELLS,
     )
     if not found:
-        reason = "Not drawn: no entry has a trace with observations and encoder_spikes."
+        reason = "Not drawn: no entry has a trace with pca.raw and pca.encoded components."
         return None, " ".join(filter(None, (reason, _trace_note(problems))))
-    shown = found
-    figure = Figure(figsize=(11, 3.4 * len(shown)), layout="constrained")
-    axes = figure.subplots(len(shown), 3, squeeze=False)
-    panels = (
-        ("observations", "(a) raw observations"),
-        ("encoder_spikes_untrained", "(b) untrained encoder"),
-        ("encoder_spikes", "(c) trained encoder"),
-    )
-    for row, (entry, trace) in zip(axes, shown, strict=True):
-        for ax, (name, title) in zip(row, panels, strict=True):
+    panels = [
+        (p, t) for p, t in _PCA_PANELS if any(("pca", p, "components") in f for _, f in found)
+    ]
+    figure = Figure(figsize=(3.8 * len(panels), 3.6 * len(found)), layout="constrained")
+    axes = figure.subplots(len(found), len(panels), squeeze=False)
+    for row, (entry, trace) in zip(axes, found, strict=True):
+        for ax, (part, title) in zip(row, panels, strict=True):
             ax.set_title(
-                f"{title}\n{_series_label(entry)}, {_panel_title(entry)}", fontsize="x-small"
+                f"{title}\n{_series_label(entry)}\n{_panel_title(entry)}", fontsize="x-small"
             )
-            if name not in trace:
+            points = trace.get(("pca", part, "components"))
+            if points is None:
                 ax.text(0.5, 0.5, "not in the trace", ha="center", transform=ax.transAxes)
                 continue
-            data = _thin(trace[name].reshape(len(trace[name]), -1))
-            if data.shape[0] < 3 or data.shape[1] < 1:
-                ax.text(0.5, 0.5, "too few steps", ha="center", transform=ax.transAxes)
+            if points.ndim != 2 or not points.size:
+                ax.text(0.5, 0.5, "no components per step", ha="center", transform=ax.transAxes)
                 continue
-            points = principal_components(data)
+            points = _thin(points)
+            if points.shape[1] < 2:
+                points = np.hstack([points, np.zeros((len(points), 2 - points.shape[1]))])
             ax.scatter(
                 points[:, 0],
                 points[:, 1],
@@ -818,8 +823,16 @@ def _observation_pca(board: Board) -> tuple[Figure | None, str | None]:
                 cmap="viridis",
                 rasterized=True,
             )
-            ax.set(xlabel="PC 1", ylabel="PC 2")
+            ratio = trace.get(("pca", part, "explained_variance_ratio"))
+            labels = [f"PC {i + 1}" for i in range(2)]
+            if ratio is not None and ratio.size >= 2:
+                labels = [
+                    f"{label} ({100 * r:.0f}%)" for label, r in zip(labels, ratio, strict=False)
+                ]
+            ax.set(xlabel=labels[0], ylabel=labels[1])
     note = "Colour: step in the episode."
+    if len(panels) < len(_PCA_PANELS):
+        note += " No trace has the untrained encoder's components (pca.untrained)."
     if count > len(found):
         note += f" Only the first {len(found)} of {count} cells with a trace are drawn."
     return figure, " ".join(filter(None, (note, _trace_note(problems))))

@@ -465,14 +465,19 @@ def _render_fixture(folder: Path) -> Path:
     rng = np.random.default_rng(0)
     t = np.linspace(0, 20, 300)
     com = {
-        "torso_height": (0.5 + 0.02 * np.sin(t)).tolist(),
-        "torso_vertical_velocity": (0.02 * np.cos(t)).tolist(),
+        "com": {
+            "height_m": (0.5 + 0.02 * np.sin(t)).tolist(),
+            "vertical_velocity_m_s": (0.02 * np.cos(t)).tolist(),
+        }
     }
-    pca = {
-        "observations": rng.normal(size=(50, 6)).tolist(),
-        "encoder_spikes": rng.integers(0, 2, size=(50, 24)).tolist(),
-        "encoder_spikes_untrained": rng.integers(0, 2, size=(50, 24)).tolist(),
-    }
+
+    def components() -> dict:
+        return {
+            "components": rng.normal(size=(50, 2)).tolist(),
+            "explained_variance_ratio": [0.5, 0.2],
+        }
+
+    pca = {"pca": {"raw": components(), "encoded": components(), "untrained": components()}}
     entries = []
     for alpha in (0.0, 0.8):
         for agent, spiking in (("sac", False), ("popsan-sac", True)):
@@ -623,28 +628,14 @@ def test_importing_leaderboard_loads_neither_torch_nor_matplotlib():
     assert result.stdout.strip() == "[]"
 
 
-def test_principal_components_match_the_full_svd_up_to_sign():
-    import numpy as np
-
-    from snn_bench.render import principal_components
-
-    rng = np.random.default_rng(3)
-    latent = rng.normal(size=(300, 2)) * [5.0, 2.0]
-    data = latent @ rng.normal(size=(2, 40)) + 0.01 * rng.normal(size=(300, 40))
-    centred = data - data.mean(axis=0)
-    expected = centred @ np.linalg.svd(centred, full_matrices=False)[2][:2].T
-    assert np.allclose(np.abs(principal_components(data)), np.abs(expected), atol=1e-3)
-    column = principal_components(np.arange(10.0).reshape(10, 1))
-    assert column.shape == (10, 2) and np.all(column[:, 1] == 0)
-    assert np.allclose(np.abs(column[:, 0]), np.abs(np.arange(10.0) - 4.5))
-
-
 def test_malformed_or_missing_traces_are_noted_and_skipped(tmp_path):
     ragged = _write_trace(
-        tmp_path, "ragged.json", torso_height=[0.5, 0.6, 0.5], torso_vertical_velocity=[0.1, 0.0]
+        tmp_path, "ragged.json", com={"height_m": [0.5, 0.6, 0.5], "vertical_velocity_m_s": [0.1]}
     )
-    (tmp_path / "broken.json").write_text("{torso")
-    text = _write_trace(tmp_path, "text.json", observations="abc", encoder_spikes=[[1, 0]])
+    (tmp_path / "broken.json").write_text("{com")
+    text = _write_trace(
+        tmp_path, "text.json", pca={"raw": {"components": "abc"}, "encoded": {"components": []}}
+    )
     entries = [
         measured_entry(HEXAPOD, "sac", env_kwargs={"alpha": 0.6}, trace=ragged),
         measured_entry(HEXAPOD, "td3", env_kwargs={"alpha": 0.6}, trace="broken.json"),
