@@ -44,15 +44,18 @@ def validate_action(env_name: str, action, space: spaces.Box) -> tuple[np.ndarra
             f"{env_name}: action dtype {arr.dtype} is not a real number type (float or int), "
             f"got {action!r}"
         )
-    arr = arr.astype(np.float64, copy=False)
+    if arr.dtype != space.dtype:  # the common case, the Box's own dtype, needs no cast
+        arr = arr.astype(np.float64)
     if arr.shape != space.shape:
         raise ValueError(f"{env_name}: action has shape {arr.shape}, expected {space.shape}")
-    if not np.all(np.isfinite(arr)):
+    # maximum/minimum propagate NaN, so an in-range finite action is the only one that comes
+    # out unchanged: the isfinite scan runs only for actions that were clipped or are NaN.
+    clipped = np.minimum(np.maximum(arr, space.low), space.high)
+    n_clipped = int(np.count_nonzero(clipped != arr))
+    if n_clipped and not np.all(np.isfinite(arr)):
         bad = np.flatnonzero(~np.isfinite(arr)).tolist()
         raise ValueError(f"{env_name}: action holds non-finite values (NaN or inf) at {bad}")
-    clipped = np.clip(arr, space.low, space.high)
-    n_clipped = int(np.count_nonzero(clipped != arr))
-    return clipped.astype(space.dtype), n_clipped
+    return clipped.astype(space.dtype, copy=False), n_clipped
 
 
 def env_name(env) -> str:

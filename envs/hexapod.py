@@ -147,6 +147,28 @@ LEG_JOINTS = tuple(f"{kind}_{leg}" for leg in LEGS for kind in ("yaw", "pitch", 
 N_SUBSTEPS = 4
 """Physics steps per action (0.005 s each)."""
 OBS_SIZE = 112
+JOINT_POSITIONS = slice(0, 24)
+JOINT_VELOCITIES = slice(24, 48)
+ACTUATOR_TORQUES = slice(48, 66)
+TORSO_VELOCITY = slice(66, 69)
+TORSO_UPRIGHT = slice(69, 70)
+IMU = slice(70, 76)
+"""Gyro (70-72) then accelerometer (73-75)."""
+TOE_FORCES = slice(76, 94)
+TOE_TORQUES = slice(94, 112)
+OBSERVATION_PARTS = {
+    "joint_positions": JOINT_POSITIONS,
+    "joint_velocities": JOINT_VELOCITIES,
+    "actuator_torques": ACTUATOR_TORQUES,
+    "torso_velocity": TORSO_VELOCITY,
+    "torso_upright": TORSO_UPRIGHT,
+    "imu": IMU,
+    "toe_forces": TOE_FORCES,
+    "toe_torques": TOE_TORQUES,
+}
+"""The observation's named parts, in order (the module docstring's table); the dm_control
+task's observation dict has these keys."""
+REWARD_TERMS = ("forward", "survive", "energy")
 WALKED_MIN_DISTANCE_M = 1.0
 """Forward progress (m) over an episode from which it counts as walking (:func:`walked`).
 
@@ -159,6 +181,9 @@ amplitude) makes about 2 m.
 _MIN_HEADING = 1e-6
 _BAD_STATE = slice(mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQACC + 1)
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
+
+Pose = tuple[float, float, float, float]
+"""``(x, y, hx, hy)``: the torso's horizontal position (m) and its x axis's horizontal part."""
 
 
 def walked(distance_m_total: float, min_distance_m: float = WALKED_MIN_DISTANCE_M) -> bool:
@@ -175,20 +200,8 @@ def walked(distance_m_total: float, min_distance_m: float = WALKED_MIN_DISTANCE_
     return float(distance_m_total) >= float(min_distance_m)
 
 
-def planar_pose(xpos: np.ndarray, xmat: np.ndarray) -> tuple[float, float, float, float]:
-    """``(x, y, hx, hy)``: the torso's horizontal position and its x axis's horizontal part.
-
-    Args:
-        xpos: the torso's world position (``data.xpos[torso]``, 3 values).
-        xmat: the torso's world orientation (``data.xmat[torso]``, 9 values, row major).
-    """
-    return float(xpos[0]), float(xpos[1]), float(xmat[0]), float(xmat[3])
-
-
-def forward_progress(
-    start: tuple[float, float, float, float], end: tuple[float, float, float, float]
-) -> float:
-    """The torso's horizontal displacement along its heading between two :func:`planar_pose`.
+def forward_progress(start: Pose, end: Pose) -> float:
+    """The torso's horizontal displacement along its heading between two poses (m).
 
     The mean of the displacement's projections onto the unit headings at ``start`` and
     ``end``; a heading shorter than 1e-6 contributes 0 (module docstring, Forward Progress).
@@ -204,53 +217,102 @@ def _along(dx: float, dy: float, hx: float, hy: float) -> float:
     return (dx * hx + dy * hy) / norm if norm > _MIN_HEADING else 0.0
 
 
+class HexapodReadout:
+    """What a step of the hexapod reads from MuJoCo: observation, torso pose, power, blow-up.
+
+    The one definition :class:`HexapodTask` (dm_control) and :class:`HexapodEnv` (Gymnasium)
+    both use, built once per ``MjData`` from views into it and preallocated buffers, so each
+    read is a few NumPy calls on memory MuJoCo has already written.
+
+    Args:
+        model: the hexapod's ``mujoco.MjModel`` (``assets/hexapod.xml``).
+        data: an ``MjData`` of it, read live.
+
+    Raises:
+        ValueError: the model's joints or sensors are not laid out as the observation needs.
+    """
+
+    def __init__(self, model: mujoco.MjModel, data: mujoco.MjData):
+        joints = [model.joint(name) for name in LEG_JOINTS]
+        torso = model.body("torso").id
+        leg_dofs = _span([j.dofadr[0] for j in joints])
+        motor_dofs = [model.joint(name).dofadr[0] for name in ACTUATED_JOINTS]
+        if motor_dofs != [leg_dofs.start + 4 * (i // 3) + i % 3 for i in range(len(motor_dofs))]:
+            raise ValueError(f"hexapod.xml: motor dofs {motor_dofs} are not 3 of 4 per leg")
+        # The motors' joint torques: a strided (leg, yaw/pitch/elbow) view, flattened in order.
+        motor_torques = data.qfrc_actuator[leg_dofs].reshape(len(LEGS), 4)[:, :3]
+        toes = _sensor_span(
+            model, [f"toe_{kind}_{leg}" for kind in ("force", "torque") for leg in LEGS]
+        )
+        self._toe_sensors = data.sensordata[toes]
+        self._toes = np.empty(self._toe_sensors.size)
+        self._upright = data.xmat[torso, 8:9]
+        self._parts = (
+            data.qpos[_span([j.qposadr[0] for j in joints])],
+            data.qvel[leg_dofs],
+            motor_torques,
+            data.sensordata[_sensor_span(model, ["torso_velocimeter"])],
+            self._upright,
+            data.sensordata[_sensor_span(model, ["torso_gyro", "torso_accelerometer"])],
+            self._toes,
+        )
+        sizes = [part.size for part in self._parts]
+        expected = [24, 24, 18, 3, 1, 6, TOE_TORQUES.stop - TOE_FORCES.start]
+        if sizes != expected:
+            raise ValueError(f"hexapod.xml: observation parts of sizes {sizes}, not {expected}")
+        self._xpos, self._xmat = data.xpos[torso], data.xmat[torso]
+        self._actuator_force, self._actuator_velocity = data.actuator_force, data.actuator_velocity
+        self._bad_state_warnings = data.warning.number[_BAD_STATE]
+
+    def observation(self) -> np.ndarray:
+        """The 112 observation values (float32, a new array), as the module docstring lists."""
+        np.arcsinh(self._toe_sensors, out=self._toes)
+        return np.concatenate(self._parts, axis=None, dtype=np.float32)
+
+    def pose(self) -> Pose:
+        """The torso's :data:`Pose`, for :func:`forward_progress`."""
+        xpos, xmat = self._xpos, self._xmat
+        return xpos.item(0), xpos.item(1), xmat.item(0), xmat.item(3)
+
+    def upright(self) -> float:
+        """Uprightness: the torso's z axis dotted with world z (1 upright, -1 upside down)."""
+        return float(self._upright[0])
+
+    def power(self) -> float:
+        """Mechanical power of all motors, ``sum |actuator_force * actuator_velocity|`` (W)."""
+        return float(np.dot(np.abs(self._actuator_force), np.abs(self._actuator_velocity)))
+
+    def blew_up(self, observation: np.ndarray) -> bool:
+        """Whether MuJoCo warned of a bad state or ``observation`` is not finite; clears the
+        warnings so that the next blow-up is reported too."""
+        # count_nonzero is the cheapest NumPy reduction for these small arrays.
+        warned = np.count_nonzero(self._bad_state_warnings)
+        if warned or np.count_nonzero(np.isfinite(observation)) < observation.size:
+            self._bad_state_warnings[:] = 0
+            return True
+        return False
+
+
 class HexapodPhysics(dm_mujoco.Physics):
-    """The hexapod's MuJoCo physics, with the named accessors :class:`HexapodTask` composes."""
+    """The hexapod's MuJoCo physics; ``readout`` is its :class:`HexapodReadout`."""
+
+    readout: HexapodReadout
+
+    def _reload_from_data(self, data) -> None:
+        super()._reload_from_data(data)
+        self.readout = HexapodReadout(self.model.ptr, self.data.ptr)
 
     def torso_upright(self) -> float:
         """Uprightness: the torso's z axis dotted with world z (1 upright, -1 upside down)."""
-        return float(self.named.data.xmat["torso", "zz"])
-
-    def torso_velocity(self) -> np.ndarray:
-        """Torso linear velocity in the torso frame, from the velocimeter (m/s, x forward)."""
-        return self.named.data.sensordata["torso_velocimeter"].copy()
+        return self.readout.upright()
 
     def torso_position(self) -> np.ndarray:
         """Torso position in the world frame (m)."""
         return self.named.data.xpos["torso"].copy()
 
-    def torso_planar_pose(self) -> tuple[float, float, float, float]:
-        """:func:`planar_pose` of the torso."""
-        return planar_pose(self.named.data.xpos["torso"], self.named.data.xmat["torso"])
-
-    def joint_positions(self) -> np.ndarray:
-        """Positions of the 24 leg joints, leg by leg: yaw, pitch, elbow (rad), wrist (m)."""
-        return self.named.data.qpos[list(LEG_JOINTS)]
-
-    def joint_velocities(self) -> np.ndarray:
-        """Velocities of the 24 leg joints, leg by leg (rad/s; wrist m/s)."""
-        return self.named.data.qvel[list(LEG_JOINTS)]
-
-    def actuator_torques(self) -> np.ndarray:
-        """Torque each of the 18 motors applies to its joint (N m), in actuator order."""
-        return self.named.data.qfrc_actuator[list(ACTUATED_JOINTS)]
-
-    def imu(self) -> np.ndarray:
-        """Gyro (rad/s) then accelerometer (m/s^2), both in the torso frame."""
-        return self.named.data.sensordata[["torso_gyro", "torso_accelerometer"]]
-
-    def toe_forces(self) -> np.ndarray:
-        """Force at each toe (N, foot frame), leg by leg, x y z."""
-        return self.named.data.sensordata[[f"toe_force_{leg}" for leg in LEGS]]
-
-    def toe_torques(self) -> np.ndarray:
-        """Torque at each toe (N m, foot frame), leg by leg, x y z."""
-        return self.named.data.sensordata[[f"toe_torque_{leg}" for leg in LEGS]]
-
     def actuator_power(self) -> float:
         """Mechanical power of all motors, sum |actuator_force * actuator_velocity| (W)."""
-        data = self.data
-        return float(np.dot(np.abs(data.actuator_force), np.abs(data.actuator_velocity)))
+        return self.readout.power()
 
     def total_mass(self) -> float:
         """Total mass of the robot (kg)."""
@@ -292,7 +354,7 @@ class HexapodTask(base.Task):
             "upright_threshold", upright_threshold, -1.0, 1.0, high_open=True
         )
         self.reset_noise_scale = _number_in("reset_noise_scale", reset_noise_scale, 0.0, math.inf)
-        self._start_pose = (0.0, 0.0, 1.0, 0.0)
+        self._start_pose: Pose = (0.0, 0.0, 1.0, 0.0)
         super().__init__(random=random)
 
     def initialize_episode(self, physics: HexapodPhysics) -> None:
@@ -317,48 +379,43 @@ class HexapodTask(base.Task):
 
     def before_step(self, action, physics: HexapodPhysics) -> None:
         """Apply ``action`` and record the torso's pose, from which the step's progress counts."""
-        self._start_pose = physics.torso_planar_pose()
+        self._start_pose = physics.readout.pose()
         super().before_step(action, physics)
 
-    def forward_velocity(self, physics: HexapodPhysics) -> float:
-        """The last step's :func:`forward_progress` over the control step (m/s)."""
-        progress = forward_progress(self._start_pose, physics.torso_planar_pose())
-        return progress / (physics.timestep() * N_SUBSTEPS)
-
     def get_observation(self, physics: HexapodPhysics) -> collections.OrderedDict:
-        """The observation as named parts, in the order of the flat 112-value vector."""
+        """The observation (:meth:`HexapodReadout.observation`) split into its named parts."""
+        flat = physics.readout.observation()
         return collections.OrderedDict(
-            joint_positions=physics.joint_positions(),
-            joint_velocities=physics.joint_velocities(),
-            actuator_torques=physics.actuator_torques(),
-            torso_velocity=physics.torso_velocity(),
-            torso_upright=np.array([physics.torso_upright()]),
-            imu=physics.imu(),
-            toe_forces=np.arcsinh(physics.toe_forces()),
-            toe_torques=np.arcsinh(physics.toe_torques()),
+            (name, flat[part]) for name, part in OBSERVATION_PARTS.items()
         )
 
-    def fallen(self, physics: HexapodPhysics) -> bool:
-        """Whether the torso's uprightness is below ``upright_threshold``."""
-        return physics.torso_upright() < self.upright_threshold
+    def is_fallen(self, upright: float) -> bool:
+        """Whether uprightness ``upright`` is below ``upright_threshold``."""
+        return upright < self.upright_threshold
 
-    def reward_terms(self, physics: HexapodPhysics) -> dict[str, float]:
-        """The reward's terms: ``forward`` (v), ``survive`` (s) and ``energy``."""
-        ctrl = physics.data.ctrl
+    def terms(self, velocity: float, fallen: bool, ctrl: np.ndarray) -> dict[str, float]:
+        """The reward's terms from the step's forward velocity (m/s), its fall and the control
+        applied, in the order of :data:`REWARD_TERMS`; the reward is their sum."""
         return {
-            "forward": self.forward_velocity(physics),
-            "survive": 0.0 if self.fallen(physics) else 1.0,
+            "forward": velocity,
+            "survive": 0.0 if fallen else 1.0,
             "energy": -self.alpha * float(ctrl @ ctrl),
         }
 
+    def reward_terms(self, physics: HexapodPhysics) -> dict[str, float]:
+        """:meth:`terms` of the step ``physics`` has just made."""
+        progress = forward_progress(self._start_pose, physics.readout.pose())
+        velocity = progress / (physics.timestep() * N_SUBSTEPS)
+        fallen = self.is_fallen(physics.readout.upright())
+        return self.terms(velocity, fallen, physics.data.ctrl)
+
     def get_reward(self, physics: HexapodPhysics) -> float:
         """``forward + survive + energy``."""
-        terms = self.reward_terms(physics)
-        return terms["forward"] + terms["survive"] + terms["energy"]
+        return sum(self.reward_terms(physics).values())
 
     def get_termination(self, physics: HexapodPhysics) -> float | None:
         """Discount 0 when fallen, else ``None`` (the episode goes on)."""
-        return 0.0 if self.fallen(physics) else None
+        return 0.0 if self.is_fallen(physics.readout.upright()) else None
 
 
 def load_dm_env(
@@ -385,23 +442,7 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
 
-    _CACHED = (
-        "_model",
-        "_data",
-        "_opt",
-        "_ctrl",
-        "_obs_parts",
-        "_toe_sensors",
-        "_torque_dofs",
-        "_qfrc_actuator",
-        "_actuator_force",
-        "_actuator_velocity",
-        "_torso_xpos",
-        "_torso_xmat",
-        "_upright",
-        "_bad_state_warnings",
-        "_renderer",
-    )
+    _CACHED = ("_model", "_data", "_opt", "_ctrl", "_readout", "_renderer")
     """Raw MuJoCo views and the renderer: rebuilt after unpickling, never pickled."""
 
     def __init__(
@@ -430,8 +471,8 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
         gear = self.physics.model.actuator_gear[:, 0]
         self.action_space = spaces.Box(-1.0, 1.0, (len(ACTUATED_JOINTS),), np.float32)
         high = np.full(OBS_SIZE, _FLOAT32_MAX, dtype=np.float32)
-        high[48:66] = gear
-        high[69] = 1.0
+        high[ACTUATOR_TORQUES] = gear
+        high[TORSO_UPRIGHT] = 1.0
         self.observation_space = spaces.Box(-high, high, dtype=np.float32)
         self._bind()
 
@@ -441,49 +482,11 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
         return self._opt.timestep * N_SUBSTEPS
 
     def _bind(self) -> None:
-        """Cache views into the raw ``mjData`` and the addresses the fast step reads."""
-        model, data = self.physics.model.ptr, self.physics.data.ptr
-        self._model, self._data, self._opt = model, data, model.opt
-        joints = [model.joint(name) for name in LEG_JOINTS]
-        qpos = _span([j.qposadr[0] for j in joints])
-        qvel = _span([j.dofadr[0] for j in joints])
-        velocimeter = _sensor_span(model, ["torso_velocimeter"])
-        imu = _sensor_span(model, ["torso_gyro", "torso_accelerometer"])
-        toes = _sensor_span(
-            model, [f"toe_{kind}_{leg}" for kind in ("force", "torque") for leg in LEGS]
-        )
-        torso = model.body("torso").id
-        self._ctrl = data.ctrl
-        self._qfrc_actuator = data.qfrc_actuator
-        self._torque_dofs = np.array([model.joint(n).dofadr[0] for n in ACTUATED_JOINTS])
-        self._actuator_force, self._actuator_velocity = data.actuator_force, data.actuator_velocity
-        self._torso_xpos, self._torso_xmat = data.xpos[torso], data.xmat[torso]
-        self._upright = data.xmat[torso, 8:9]
-        self._toe_sensors = data.sensordata[toes]
-        self._obs_parts = (
-            data.qpos[qpos],
-            data.qvel[qvel],
-            data.sensordata[velocimeter],
-            self._upright,
-            data.sensordata[imu],
-        )
-        self._bad_state_warnings = data.warning.number[_BAD_STATE]
+        """Cache the raw ``mjModel``/``mjData`` and the physics' readout for the fast step."""
+        self._model, self._data = self.physics.model.ptr, self.physics.data.ptr
+        self._opt, self._ctrl = self._model.opt, self._data.ctrl
+        self._readout = self.physics.readout
         self._renderer = None
-
-    def _observation(self) -> np.ndarray:
-        joint_q, joint_v, velocity, upright, imu = self._obs_parts
-        return np.concatenate(
-            (
-                joint_q,
-                joint_v,
-                self._qfrc_actuator.take(self._torque_dofs),
-                velocity,
-                upright,
-                imu,
-                np.arcsinh(self._toe_sensors),
-            ),
-            dtype=np.float32,
-        )
 
     def reset(
         self, *, seed: int | None = None, options: dict | None = None
@@ -491,45 +494,39 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
         super().reset(seed=seed)
         with self.physics.reset_context():
             self.task.initialize_pose(self.physics, self.np_random)
-        return self._observation(), {"total_mass_kg": self._total_mass}
+        return self._readout.observation(), {"total_mass_kg": self._total_mass}
 
     def step(self, action) -> tuple[np.ndarray, float, bool, bool, dict]:
         action, n_clipped = validate_action(env_name(self), action, self.action_space)
-        model, data, ctrl = self._model, self._data, self._ctrl
-        xpos, xmat = self._torso_xpos, self._torso_xmat
-        start = planar_pose(xpos, xmat)
+        model, data, readout, ctrl = self._model, self._data, self._readout, self._ctrl
+        start = readout.pose()
         ctrl[:] = action
         mujoco.mj_step2(model, data)
         mujoco.mj_step(model, data, N_SUBSTEPS - 1)
         mujoco.mj_step1(model, data)
-        obs = self._observation()
-        # count_nonzero is the cheapest NumPy reduction for these small arrays.
-        unstable = bool(
-            np.count_nonzero(self._bad_state_warnings)
-            or np.count_nonzero(np.isfinite(obs)) < OBS_SIZE
-        )
+        obs = readout.observation()
+        unstable = readout.blew_up(obs)
         if unstable:
-            self._bad_state_warnings[:] = 0
             obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
             terminated = False
-            distance = power = forward = survive = energy = 0.0
+            distance = velocity = power = 0.0
+            terms = dict.fromkeys(REWARD_TERMS, 0.0)
         else:
-            terminated = float(self._upright[0]) < self.task.upright_threshold
-            distance = forward_progress(start, planar_pose(xpos, xmat))
-            power = float(np.dot(np.abs(self._actuator_force), np.abs(self._actuator_velocity)))
-            forward = distance / self.dt
-            survive = 0.0 if terminated else 1.0
-            energy = -self.task.alpha * float(ctrl @ ctrl)
+            distance = forward_progress(start, readout.pose())
+            velocity = distance / (self._opt.timestep * N_SUBSTEPS)
+            terminated = self.task.is_fallen(readout.upright())
+            terms = self.task.terms(velocity, terminated, ctrl)
+            power = readout.power()
         info = {
             "power_w": power,
-            "x_velocity": forward,
+            "x_velocity": velocity,
             "distance_m": distance,
             "total_mass_kg": self._total_mass,
-            "reward_terms": {"forward": forward, "survive": survive, "energy": energy},
+            "reward_terms": terms,
             "clipped_actions": n_clipped,
             "sim_unstable": unstable,
         }
-        return obs, forward + survive + energy, terminated, unstable, info
+        return obs, sum(terms.values()), terminated, unstable, info
 
     def render(self) -> np.ndarray | None:
         """An RGB frame (uint8, height x width x 3) from the camera tracking the torso."""
