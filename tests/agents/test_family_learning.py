@@ -1,0 +1,136 @@
+"""PopSAN learns the suite's own locomotion envs at small scale, next to its DNN baseline.
+
+One short, seeded training run per (env, agent), each on one CPU thread; the trained policy
+(deterministic, through the model's frozen ``VecNormalize`` statistics) and a uniformly random
+policy are scored on the same seeded episodes of a fresh env:
+
+* ``SnnBench/Hopper-v0`` (MuJoCo; Gymnasium's Hopper-v5 reward: healthy bonus + forward
+  velocity - control cost; a random policy falls within about 20 steps, return about 20):
+  ``popsan-td3`` and its DNN baseline ``td3``, ``HOPPER_STEPS`` env steps each. Margin: a
+  return of at least 3 x the random policy's and 60 more.
+* ``SnnBench/Hexapod-v0`` (alpha 0; a random policy, like zero torque, stands: about 1 reward
+  per step, and jitters backwards a few cm): forward *distance*, ``info["distance_m"]`` summed
+  over each episode, so standing still does not pass. ``popsan-ppo`` and its DNN baseline
+  ``ppo``, ``HEXAPOD_STEPS`` env steps each in 200-step episodes. Margin: at least
+  ``HEXAPOD_MARGIN_M`` further per episode than the random policy.
+
+Budgets replace the papers' (10^6 steps): small networks (64-64), larger learning rates, a
+short random warm-up, shorter episodes for the hexapod. Measured (seed 0, deterministic on one
+machine; the shared 2-core machine, loaded by other jobs: 3.7 minutes of CPU, 8.6 minutes wall
+for the four runs):
+
+=================  ==========  ==============================  ==============================
+env                agent       trained                         random
+=================  ==========  ==============================  ==============================
+Hopper-v0          popsan-td3  return 165.4                    return 21.8
+Hopper-v0          td3         return 177.6                    return 21.8
+Hexapod-v0         popsan-ppo  0.45 m per episode              -0.07 m (zero torque: 0.00 m)
+Hexapod-v0         ppo         4.35 m per episode              -0.07 m
+=================  ==========  ==============================  ==============================
+
+So in these budgets PopSAN matches its DNN baseline on the hopper but walks about a tenth as
+far on the hexapod: it walks, the DNN walks much faster.
+"""
+
+from __future__ import annotations
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from snn_bench.agents import make_model
+from stable_baselines3.common.vec_env import DummyVecEnv
+
+import snn_bench  # noqa: F401  (registers SnnBench/*)
+
+pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("one_thread")]
+
+EPISODES = 5
+HOPPER = "SnnBench/Hopper-v0"
+HOPPER_STEPS = 15_000
+HOPPER_RUN = {
+    "learning_starts": 1000,
+    "learning_rate": 1e-3,
+    "batch_size": 64,
+    "policy_kwargs": {"net_arch": [64, 64], "actor_lr_scale": 1.0},
+}
+HEXAPOD = "SnnBench/Hexapod-v0"
+HEXAPOD_EPISODE_STEPS = 200
+HEXAPOD_STEPS = 100_000
+HEXAPOD_MARGIN_M = 0.25
+HEXAPOD_RUN = {
+    "n_steps": 512,
+    "batch_size": 256,
+    "n_epochs": 5,
+    "learning_rate": 3e-4,
+    "gamma": 0.95,
+    "policy_kwargs": {"net_arch": {"pi": [64, 64], "vf": [64, 64]}, "actor_lr_scale": 1.0},
+}
+HEXAPOD_ENVS = 4
+
+
+def episodes(env_id: str, policy, max_steps: int | None = None) -> tuple[float, float]:
+    """Mean return and mean forward distance (``info["distance_m"]`` summed per episode) of
+    ``policy(obs, env)`` over ``EPISODES`` seeded episodes of a fresh ``env_id``."""
+    env = gym.make(env_id, max_episode_steps=max_steps)
+    env.action_space.seed(100)
+    returns, distances = [], []
+    for episode in range(EPISODES):
+        obs, _ = env.reset(seed=100 + episode)
+        total = distance = 0.0
+        done = False
+        while not done:
+            obs, reward, terminated, truncated, info = env.step(policy(obs, env))
+            total += float(reward)
+            distance += info["distance_m"]
+            done = terminated or truncated
+        returns.append(total)
+        distances.append(distance)
+    env.close()
+    return float(np.mean(returns)), float(np.mean(distances))
+
+
+def trained(model):
+    """The deterministic policy of ``model`` on raw observations."""
+    normalizer = model.get_vec_normalize_env()
+    normalizer.training = False
+    return lambda obs, env: model.predict(normalizer.normalize_obs(obs), deterministic=True)[0]
+
+
+def uniform(obs, env):
+    return env.action_space.sample()
+
+
+@pytest.mark.timeout(400)
+@pytest.mark.parametrize("name", ["popsan-td3", "td3"])
+def test_hopper_beats_a_random_policy(name):
+    """``popsan-td3`` and its baseline ``td3`` on ``SnnBench/Hopper-v0``: return >= 3 x the
+    random policy's and >= it + 60 after ``HOPPER_STEPS`` steps."""
+    model = make_model(name, HOPPER, seed=0, **HOPPER_RUN)
+    model.learn(HOPPER_STEPS)
+    score, distance = episodes(HOPPER, trained(model))
+    baseline, baseline_distance = episodes(HOPPER, uniform)
+    print(
+        f"{name} on {HOPPER}: return {score:.1f} ({distance:.2f} m) vs random {baseline:.1f} "
+        f"({baseline_distance:.2f} m) after {HOPPER_STEPS} steps"
+    )
+    assert score >= max(3 * baseline, baseline + 60), (score, baseline)
+
+
+@pytest.mark.timeout(600)
+@pytest.mark.parametrize("name", ["popsan-ppo", "ppo"])
+def test_hexapod_walks_further_than_a_random_policy(name):
+    """``popsan-ppo`` and its baseline ``ppo`` on ``SnnBench/Hexapod-v0``: forward distance
+    per 200-step episode >= the random policy's + ``HEXAPOD_MARGIN_M`` after
+    ``HEXAPOD_STEPS`` steps (4 envs)."""
+    venv = DummyVecEnv(
+        [lambda: gym.make(HEXAPOD, max_episode_steps=HEXAPOD_EPISODE_STEPS)] * HEXAPOD_ENVS
+    )
+    model = make_model(name, venv, seed=0, **HEXAPOD_RUN)
+    model.learn(HEXAPOD_STEPS)
+    score, distance = episodes(HEXAPOD, trained(model), HEXAPOD_EPISODE_STEPS)
+    baseline, baseline_distance = episodes(HEXAPOD, uniform, HEXAPOD_EPISODE_STEPS)
+    print(
+        f"{name} on {HEXAPOD}: {distance:.3f} m (return {score:.1f}) vs random "
+        f"{baseline_distance:.3f} m ({baseline:.1f}) after {HEXAPOD_STEPS} steps"
+    )
+    assert distance >= baseline_distance + HEXAPOD_MARGIN_M, (distance, baseline_distance)
