@@ -47,11 +47,12 @@ pytestmark = [pytest.mark.slow, pytest.mark.usefixtures("one_thread")]
 EPISODES = 5
 HOPPER = "SnnBench/Hopper-v0"
 HOPPER_STEPS = 15_000
+SMALL = {"net_arch": [64, 64], "actor_lr_scale": 1.0}
 HOPPER_RUN = {
     "learning_starts": 1000,
     "learning_rate": 1e-3,
     "batch_size": 64,
-    "policy_kwargs": {"net_arch": [64, 64], "actor_lr_scale": 1.0},
+    "policy_kwargs": SMALL,
 }
 HEXAPOD = "SnnBench/Hexapod-v0"
 HEXAPOD_EPISODE_STEPS = 200
