@@ -1,70 +1,374 @@
-"""``python -m snn_bench.run``: the benchmark harness command line.
+"""``python -m snn_bench.run``: train and score a grid of cells, print a table, write JSON.
 
-``--list`` prints what the package registers: env ids (from Gymnasium's registry), agents
-(from ``snn_bench.agents.AGENTS``) and energy profiles; suites and budgets join the listing
-when the training harness lands. Bad arguments exit with status 2 and
-one message naming the bad value.
+With no arguments it runs the default suite (``quick``: one spiking agent beside its DNN
+baseline on each env family, minutes on a laptop CPU) at its default budget, into
+``runs/<UTC timestamp>/`` (one folder per cell, see :mod:`snn_bench.runs`), and prints a table
+of the scores (:mod:`snn_bench.results`). It writes nothing else: the checked-in
+``leaderboards/<suite>.json`` changes only with ``--publish`` (or ``--leaderboard PATH``).
+
+What runs
+    ``--suite NAME`` (shipped: ``--list`` shows them) or ``--config FILE`` (your own suite
+    YAML, same schema), or an ad-hoc grid: ``--env ID [--env-kwargs K=V ...] --agent NAME
+    [--agent NAME ...] [--agent-kwargs K=V ...]``. ``--budget`` picks the budget (``smoke``,
+    ``short``, ``paper``), ``--steps`` overrides its step count for every cell, ``--seeds``
+    the suite's seeds. ``--resume DIR`` continues a run: finished cells are kept, the others
+    continue from their last checkpoint (failed ones start again).
+
+Where it runs
+    ``--backend local`` (default; ``--workers`` processes, default the number of cores) or
+    ``--backend ray`` (``--address`` of an existing cluster, else a local Ray runtime).
+
+Exit status: 0 when every cell finished, 1 when a cell failed (the others still finish and are
+reported), 2 on bad input (one line on stderr naming the bad value, no traceback).
 """
 
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
+import time
+from pathlib import Path
+from typing import Any, NoReturn
 
-import gymnasium as gym
-
-import snn_bench
-from snn_bench.agents import AGENTS
-from snn_bench.energy import load_profiles
-
-
-def env_ids() -> list[str]:
-    """Every registered ``SnnBench/*`` env id, sorted."""
-    return sorted(i for i in gym.registry if i.startswith(f"{snn_bench.NAMESPACE}/"))
+BACKENDS = ("local", "ray")
 
 
-def _format_envs() -> list[str]:
-    lines = ["Environments:"]
-    for env_id in env_ids():
-        spec = gym.spec(env_id)
-        limit = spec.max_episode_steps
-        lines.append(f"  {env_id:<36} max_episode_steps={limit}")
-    return lines
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one line (exit status 2)."""
 
-
-def _format_agents() -> list[str]:
-    lines = ["Agents (snn_bench.agents.AGENTS):"]
-    for name in sorted(AGENTS):
-        spec = AGENTS[name]
-        kind = "spiking" if spec.spiking else "DNN"
-        lines.append(f"  {name:<18} {spec.algorithm.__name__:<5} {kind:<8} {spec.description}")
-    return lines
-
-
-def _format_energy_profiles() -> list[str]:
-    lines = ["Energy profiles (per op; snn_bench/data/energy_profiles.yaml):"]
-    for name, profile in load_profiles().items():
-        lines.append(f"  {name:<12} {profile.describe()}")
-    return lines
-
-
-def list_everything() -> str:
-    """The text ``--list`` prints."""
-    sections = (_format_envs(), _format_agents(), _format_energy_profiles())
-    return "\n\n".join("\n".join(section) for section in sections)
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message}\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    """The command line (no heavy imports: ``--help`` is instant)."""
+    parser = _Parser(
         prog="python -m snn_bench.run",
-        description="Train and score spiking and DNN agents on the SnnBench environments.",
+        description=(
+            "Train and score spiking and DNN agents on the SnnBench environments. With no "
+            "arguments: the default suite ('quick') at its default budget, a table in minutes."
+        ),
+    )
+    what = parser.add_argument_group("what to run")
+    what.add_argument("--suite", help="a shipped suite (see --list); default: quick")
+    what.add_argument("--config", metavar="FILE", help="your own suite YAML (the suites' schema)")
+    what.add_argument("--env", metavar="ID", help="one env id for an ad-hoc grid (with --agent)")
+    what.add_argument(
+        "--env-kwargs", nargs="+", default=[], metavar="K=V", help="env kwargs, values as YAML"
+    )
+    what.add_argument(
+        "--agent", action="append", default=[], metavar="NAME", help="agent (repeatable)"
+    )
+    what.add_argument(
+        "--agent-kwargs",
+        nargs="+",
+        default=[],
+        metavar="K=V",
+        help="hyperparameter overrides for every agent, values as YAML (e.g. learning_starts=1000)",
+    )
+    what.add_argument("--budget", help="smoke, short or paper (default: the suite's)")
+    what.add_argument("--steps", type=int, help="training steps per cell (overrides the budget)")
+    what.add_argument("--seeds", type=int, nargs="+", help="seeds (default: the suite's)")
+    what.add_argument("--resume", metavar="DIR", help="continue the run in DIR")
+    where = parser.add_argument_group("where it runs and writes")
+    where.add_argument("--workers", type=int, help="cells at once (default: number of cores)")
+    where.add_argument("--backend", choices=BACKENDS, default="local")
+    where.add_argument("--address", help="Ray cluster address (with --backend ray), e.g. auto")
+    where.add_argument("--out", default="runs", help="folder for run folders (default: runs)")
+    where.add_argument("--leaderboard", metavar="PATH", help="also merge the results into PATH")
+    where.add_argument(
+        "--publish",
+        action="store_true",
+        help="merge the results (and the papers' published rows) into leaderboards/<suite>.json",
     )
     parser.add_argument(
         "--list",
         action="store_true",
-        help="print registered environments, agents, suites, budgets and energy profiles",
+        help="print environments, agents, suites, budgets and energy profiles",
     )
     return parser
+
+
+def list_everything() -> str:
+    """The text ``--list`` prints."""
+    import gymnasium as gym
+
+    import snn_bench
+    from snn_bench.agents import AGENTS
+    from snn_bench.energy import load_profiles
+
+    from . import suites
+
+    lines = ["Environments:"]
+    for env_id in sorted(i for i in gym.registry if i.startswith(f"{snn_bench.NAMESPACE}/")):
+        lines.append(f"  {env_id:<36} max_episode_steps={gym.spec(env_id).max_episode_steps}")
+    lines += ["", "Agents (snn_bench.agents.AGENTS):"]
+    for name in sorted(AGENTS):
+        spec = AGENTS[name]
+        kind = "spiking" if spec.spiking else "DNN"
+        lines.append(f"  {name:<18} {spec.algorithm.__name__:<5} {kind:<8} {spec.description}")
+    lines += ["", "Suites (--suite; snn_bench/data/suites/):"]
+    for name in suites.available_suites():
+        suite = suites.load_suite(name)
+        count = len(suites.expand(suite, suites.get_budget(suite.budget)))
+        lines.append(f"  {name:<14} {count:>3} cells  {' '.join(suite.description.split())}")
+    lines += ["", "Budgets (--budget; snn_bench/data/budgets.yaml):"]
+    for name, budget in suites.load_budgets().items():
+        lines.append(f"  {name:<8} {budget.description}")
+    lines += ["", "Energy profiles (per op; snn_bench/data/energy_profiles.yaml):"]
+    for name, profile in load_profiles().items():
+        lines.append(f"  {name:<12} {profile.describe()}")
+    return "\n".join(lines)
+
+
+def _plan(args: argparse.Namespace) -> tuple[str, str, list]:
+    """(suite name, budget name, cells) of the command line."""
+    from . import suites
+
+    if args.steps is not None and args.steps <= 0:
+        raise suites.ConfigError(f"--steps must be a positive number of steps, got {args.steps}")
+    if args.workers is not None and args.workers <= 0:
+        raise suites.ConfigError(f"--workers must be positive, got {args.workers}")
+    chosen = [name for name in ("suite", "config", "env") if getattr(args, name)]
+    if len(chosen) > 1:
+        raise suites.ConfigError(f"choose one of --suite, --config, --env (got {chosen})")
+    if args.agent and not args.env:
+        raise suites.ConfigError("--agent needs --env (or use --suite / --config)")
+    if args.env:
+        if not args.agent:
+            raise suites.ConfigError(f"--env {args.env}: name at least one --agent")
+        overrides = suites.parse_kwargs(args.agent_kwargs, "--agent-kwargs")
+        suite = suites.Suite(
+            name="custom",
+            description="ad-hoc grid from the command line",
+            cells=[
+                {
+                    "env": args.env,
+                    "env_kwargs": suites.parse_kwargs(args.env_kwargs, "--env-kwargs"),
+                    "agents": [{"agent": a, "overrides": overrides} for a in args.agent],
+                }
+            ],
+        )
+    else:
+        if args.env_kwargs or args.agent_kwargs:
+            raise suites.ConfigError("--env-kwargs and --agent-kwargs go with --env")
+        suite = suites.load_suite(args.config or args.suite or suites.DEFAULT_SUITE)
+    budget = suites.get_budget(args.budget or suite.budget)
+    cells = suites.expand(suite, budget, args.seeds)
+    if args.steps is not None:
+        cells = [_with_steps(c, args.steps) for c in cells]
+    return suite.name, budget.name, cells
+
+
+def _with_steps(cell, steps: int):
+    from dataclasses import replace
+
+    return replace(cell, steps=steps)
+
+
+class _Display:
+    """Progress of the running cells: a rich display on a terminal, log lines otherwise."""
+
+    LOG_EVERY_S = 30.0
+
+    def __init__(self, jobs: list[tuple[Any, Path]], total: int, done_before: int) -> None:
+        self.jobs, self.total, self.done_before = jobs, total, done_before
+        self.live = sys.stderr.isatty()
+        self._logged: dict[Path, float] = {}
+        self._finished: set[Path] = set()
+        self._tasks: dict[Path, Any] = {}
+        self.progress = None
+        if self.live:
+            from rich.console import Console
+            from rich.progress import (
+                BarColumn,
+                MofNCompleteColumn,
+                Progress,
+                TextColumn,
+                TimeRemainingColumn,
+            )
+
+            self.progress = Progress(
+                TextColumn("{task.description}"),
+                BarColumn(),
+                MofNCompleteColumn(),
+                TextColumn("{task.fields[info]}"),
+                TimeRemainingColumn(),
+                console=Console(stderr=True),
+            )
+            self.overall = self.progress.add_task(
+                "cells", total=total, completed=done_before, info=""
+            )
+            self.progress.start()
+
+    def poll(self) -> None:
+        from .runs import METRICS_FILE, PROGRESS_FILE, read_json
+
+        for index, (_, folder) in enumerate(self.jobs):
+            if folder in self._finished:
+                continue
+            try:
+                state = read_json(folder / PROGRESS_FILE)
+            except (OSError, ValueError):
+                continue
+            finished = (folder / METRICS_FILE).exists() or (folder / "error.json").exists()
+            name = f"[{self.done_before + index + 1}/{self.total}] {folder.name}"
+            reward = state.get("last_eval_reward")
+            info = f"{state['steps_per_s']:.0f} steps/s" if state["steps_per_s"] else state["phase"]
+            if reward is not None:
+                info += f", last eval {reward:.1f}"
+            if self.progress is not None:
+                if folder not in self._tasks:
+                    self._tasks[folder] = self.progress.add_task(
+                        name, total=state["total"], info=""
+                    )
+                self.progress.update(self._tasks[folder], completed=state["steps"], info=info)
+                if finished:
+                    self.progress.remove_task(self._tasks[folder])
+                    self.progress.advance(self.overall)
+            else:
+                now = time.monotonic()
+                if finished or now - self._logged.get(folder, -1e9) >= self.LOG_EVERY_S:
+                    self._logged[folder] = now
+                    left = state["total"] - state["steps"]
+                    eta = (
+                        f", ETA {left / state['steps_per_s']:.0f} s" if state["steps_per_s"] else ""
+                    )
+                    status = "finished" if finished else f"{state['steps']}/{state['total']} steps"
+                    print(f"{name}: {status} ({info}{eta})", file=sys.stderr, flush=True)
+            if finished:
+                self._finished.add(folder)
+
+    def close(self) -> None:
+        if self.progress is not None:
+            self.progress.stop()
+
+
+def _execute(args: argparse.Namespace) -> int:
+    from rich.console import Console
+
+    from . import backends, results, runs, suites
+
+    if args.resume:
+        if args.suite or args.config or args.env or args.agent or args.steps or args.seeds:
+            raise suites.ConfigError(
+                "--resume DIR continues that run as it was planned; drop the other options"
+            )
+        run_dir = Path(args.resume)
+        run = runs.load_run(run_dir)
+        cells = [suites.Cell.from_dict(c) for c in run["cells"]]
+        suite_name, budget_name = run["suite"], run["budget"]
+        args.leaderboard = args.leaderboard or run.get("leaderboard")
+        args.publish = args.publish or run.get("publish", False)
+    else:
+        suite_name, budget_name, cells = _plan(args)
+        suites.check_cells(cells)
+        run_dir = runs.new_run_dir(args.out)
+        runs.write_json(
+            run_dir / runs.RUN_FILE,
+            {
+                "suite": suite_name,
+                "budget": budget_name,
+                "argv": sys.argv[1:],
+                "leaderboard": args.leaderboard,
+                "publish": args.publish,
+                "cells": [c.to_dict() for c in cells],
+            },
+        )
+    folders = [run_dir / c.folder_name(i) for i, c in enumerate(cells)]
+    jobs = []
+    for cell, folder in zip(cells, folders, strict=True):
+        state = runs.cell_state(folder)
+        if state == "done":
+            continue
+        if state == "failed":
+            (folder / runs.ERROR_FILE).unlink()
+        jobs.append((cell, folder))
+    done_before = len(cells) - len(jobs)
+    print(
+        f"snn_bench.run: suite {suite_name}, budget {budget_name}, {len(cells)} cells "
+        f"({done_before} already done) on {args.backend} -> {run_dir}",
+        file=sys.stderr,
+        flush=True,
+    )
+    display = _Display(jobs, len(cells), done_before)
+    try:
+        backends.run_jobs(
+            [(c.to_dict(), str(f)) for c, f in jobs],
+            backend=args.backend,
+            workers=args.workers,
+            address=args.address,
+            on_poll=display.poll,
+        )
+        display.poll()
+    finally:
+        display.close()
+    finished, failed = [], []
+    for cell, folder in zip(cells, folders, strict=True):
+        if (folder / runs.METRICS_FILE).exists():
+            finished.append((cell, runs.read_json(folder / runs.METRICS_FILE), folder))
+        else:
+            error = (
+                runs.read_json(folder / runs.ERROR_FILE)["error"]
+                if (folder / runs.ERROR_FILE).exists()
+                else "did not finish"
+            )
+            failed.append((cell, error))
+    entries = _write_leaderboards(args, run_dir, suite_name, budget_name, finished)
+    labels = {c.key: c.label for c, _, _ in finished}
+    first = {}
+    for cell, metrics, _ in finished:
+        first.setdefault(cell.key, metrics)
+    console = Console(width=None if sys.stdout.isatty() else 200)
+    console.print(results.table(entries, labels, first, failed))
+    console.print(
+        f"Run folder: {run_dir} (a folder per cell: model, metrics.json, monitor CSV, trace)"
+    )
+    console.print(f"Results: {run_dir / 'leaderboard.json'}")
+    if args.leaderboard or args.publish:
+        console.print(f"Merged into: {_target(args, suite_name)}")
+    if failed:
+        print(
+            f"snn_bench.run: {len(failed)} of {len(cells)} cells failed (see their error.json)",
+            file=sys.stderr,
+        )
+        return 1
+    return 0
+
+
+def _target(args: argparse.Namespace, suite: str) -> Path:
+    return Path(args.leaderboard) if args.leaderboard else Path("leaderboards") / f"{suite}.json"
+
+
+def _write_leaderboards(args, run_dir: Path, suite: str, budget: str, finished) -> list[dict]:
+    """The run's own ``leaderboard.json`` and, when asked, the merge into the target file
+    (with each entry's first-seed trace copied beside it, so the page has it)."""
+    from . import leaderboard, results
+
+    if not finished:
+        return []
+    traces = {}
+    for cell, _, folder in finished:
+        if (folder / "trace.json").exists():
+            traces.setdefault(cell.key, f"{folder.name}/trace.json")
+    entries = results.build_entries(finished, run_dir.name, traces)
+    leaderboard.merge(run_dir / "leaderboard.json", entries, suite, budget)
+    if args.leaderboard or args.publish:
+        target = _target(args, suite)
+        trace_dir = target.parent / "traces" / suite
+        trace_dir.mkdir(parents=True, exist_ok=True)
+        published = []
+        for entry in entries:
+            if entry["trace"]:
+                name = "".join(ch if ch.isalnum() else "_" for ch in entry["key"]) + ".json"
+                shutil.copyfile(run_dir / entry["trace"], trace_dir / name)
+                entry = {**entry, "trace": f"traces/{suite}/{name}"}
+            published.append(entry)
+        if args.publish:
+            published += leaderboard.published_entries(suite)
+        leaderboard.merge(target, published, suite, budget)
+    return entries
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -72,12 +376,15 @@ def main(argv: list[str] | None = None) -> int:
     if args.list:
         print(list_everything())
         return 0
-    print(
-        "snn_bench.run: training runs are not available yet in this version; "
-        "use --list to see what is registered",
-        file=sys.stderr,
-    )
-    return 2
+    from .leaderboard import LeaderboardError
+    from .runs import RunError
+    from .suites import ConfigError
+
+    try:
+        return _execute(args)
+    except (ConfigError, RunError, LeaderboardError) as exc:
+        print(f"python -m snn_bench.run: error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -3,7 +3,8 @@
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-SETUP = 'python3.11 -m venv .venv && . .venv/bin/activate && pip install torch==2.13.0 -e ".[dev]"'
+INSTALL = 'pip install torch==2.13.0 -e ".[dev,ray]"'
+SETUP = f"python3.11 -m venv .venv && . .venv/bin/activate && {INSTALL}"
 TEST = "pytest --benchmark-disable"
 
 
@@ -16,4 +17,5 @@ def test_ci_runs_the_readme_test_command():
 
 def test_readme_states_the_main_command():
     readme = (ROOT / "README.md").read_text()
-    assert "python -m snn_bench.run" in readme
+    main = "pip install torch==2.13.0 -e . && python -m snn_bench.run\n"
+    assert main in readme

@@ -1,0 +1,163 @@
+"""Harness speed targets of ``quality.md``, each printed as a ratio (``extra_info``):
+
+- training overhead: a cell's env-steps/s in :func:`snn_bench.train.train` (chunked ``learn``,
+  checkpoints included, learning-curve evaluations excluded) >= 0.9 x the same SB3 model's plain
+  ``learn()``;
+- scaling: 4 equal cells with 2 workers <= 0.6 x the wall time of 1 worker;
+- resume: a cell killed right after a checkpoint and resumed <= 1.05 x an uninterrupted one;
+- the default run (``python -m snn_bench.run``, the quick suite at its default budget)
+  <= 10 minutes.
+
+With ``--benchmark-disable`` (CI) each runs once at a small size as a smoke test and the
+targets are not asserted (times that short say nothing); the default-run benchmark then runs
+nothing (the end-to-end test runs the default suite at the smoke budget).
+"""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import time
+
+import pytest
+import torch
+from snn_bench.agents import make_model
+
+from snn_bench import backends, suites, train
+
+
+def _cell(steps: int, checkpoint_every: int, seed: int = 0) -> suites.Cell:
+    return suites.Cell(
+        suite="bench",
+        env_id="SnnBench/MaplessNav-Stage1-v0",
+        env_kwargs={},
+        agent="ddpg-nav",
+        label="ddpg-nav",
+        agent_overrides={"learning_starts": 100},
+        seed=seed,
+        budget="bench",
+        steps=steps,
+        eval_episodes=1,
+        eval_interval=10**9,
+        eval_curve_episodes=1,
+        checkpoint_every=checkpoint_every,
+    )
+
+
+def _size(benchmark, full: int, smoke: int) -> int:
+    return smoke if benchmark.disabled else full
+
+
+def test_training_overhead(benchmark, tmp_path, one_thread):
+    steps = _size(benchmark, 4000, 300)
+    cell = _cell(steps, checkpoint_every=steps // 4)
+
+    def harness() -> float:
+        folder = tmp_path / f"h{time.perf_counter_ns()}"
+        _, state = train.train(cell, folder)
+        return state["train_wall_s"] + state["checkpoint_wall_s"]
+
+    def plain() -> float:
+        torch.manual_seed(cell.seed)
+        model = make_model(cell.agent, cell.env_id, seed=cell.seed, **cell.agent_overrides)
+        start = time.perf_counter()
+        model.learn(steps)
+        return time.perf_counter() - start
+
+    times = {"harness": [], "plain": []}
+
+    def both():
+        times["plain"].append(plain())
+        times["harness"].append(harness())
+
+    benchmark.pedantic(both, rounds=1 if benchmark.disabled else 3, iterations=1)
+    ratio = min(times["plain"]) / min(times["harness"])
+    benchmark.extra_info["speed_ratio_harness_over_plain"] = ratio
+    print(f"harness training speed / plain learn(): {ratio:.3f} (target >= 0.9)")
+    if not benchmark.disabled:
+        assert ratio >= 0.9
+
+
+def test_two_workers_scale(benchmark, tmp_path):
+    steps = _size(benchmark, 3000, 150)
+    walls = {}
+
+    def run(workers: int) -> None:
+        jobs = [
+            (_cell(steps, steps, seed=i).to_dict(), str(tmp_path / f"w{workers}-{i}"))
+            for i in range(4)
+        ]
+        start = time.perf_counter()
+        outcomes = backends.run_jobs(jobs, "local", workers)
+        walls[workers] = time.perf_counter() - start
+        assert all(o.ok for o in outcomes), [o.error for o in outcomes]
+
+    def both():
+        run(1)
+        run(2)
+
+    benchmark.pedantic(both, rounds=1, iterations=1)
+    ratio = walls[2] / walls[1]
+    benchmark.extra_info["wall_ratio_2_over_1_workers"] = ratio
+    print(f"4 cells, 2 workers / 1 worker wall time: {ratio:.3f} (target <= 0.6)")
+    if not benchmark.disabled:
+        assert ratio <= 0.6
+
+
+class _Killed(Exception):
+    pass
+
+
+def test_resume_costs_little(benchmark, tmp_path, monkeypatch, one_thread):
+    steps = _size(benchmark, 4000, 300)
+    cell = _cell(steps, checkpoint_every=steps // 4)
+    save = train._save_checkpoint
+    walls = {"whole": [], "resumed": []}
+
+    def save_then_die(model, folder, state):
+        save(model, folder, state)
+        if state["steps"] >= steps // 2:
+            raise _Killed
+
+    def once():
+        start = time.perf_counter()
+        train.train(cell, tmp_path / f"whole{time.perf_counter_ns()}")
+        walls["whole"].append(time.perf_counter() - start)
+        folder = tmp_path / f"cut{time.perf_counter_ns()}"
+        start = time.perf_counter()
+        monkeypatch.setattr(train, "_save_checkpoint", save_then_die)
+        with pytest.raises(_Killed):
+            train.train(cell, folder)
+        monkeypatch.setattr(train, "_save_checkpoint", save)
+        train.train(cell, folder)
+        walls["resumed"].append(time.perf_counter() - start)
+
+    benchmark.pedantic(once, rounds=1 if benchmark.disabled else 3, iterations=1)
+    ratio = min(walls["resumed"]) / min(walls["whole"])
+    benchmark.extra_info["wall_ratio_resumed_over_whole"] = ratio
+    print(f"killed + resumed / uninterrupted wall time: {ratio:.3f} (target <= 1.05)")
+    if not benchmark.disabled:
+        assert ratio <= 1.05
+
+
+@pytest.mark.timeout(1300)
+def test_default_run_within_ten_minutes(benchmark, tmp_path):
+    if benchmark.disabled:
+        pytest.skip("the default run takes minutes: run with --benchmark-only")
+    walls = []
+
+    def run():
+        start = time.perf_counter()
+        result = subprocess.run(
+            [sys.executable, "-m", "snn_bench.run", "--out", str(tmp_path)],
+            capture_output=True,
+            text=True,
+            timeout=1200,
+        )
+        walls.append(time.perf_counter() - start)
+        assert result.returncode == 0, result.stderr[-2000:]
+
+    benchmark.pedantic(run, rounds=1, iterations=1)
+    benchmark.extra_info["default_run_minutes"] = walls[0] / 60
+    print(f"default run: {walls[0] / 60:.1f} min (target <= 10)")
+    assert walls[0] <= 600
