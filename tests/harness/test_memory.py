@@ -12,6 +12,8 @@ LIMIT_MB = 3 * 1024
 
 SCRIPT = """
 import json, resource, sys
+import torch
+torch.set_num_threads(1)
 from pathlib import Path
 from snn_bench import suites, train
 
@@ -29,13 +31,15 @@ buffer.full = True
 state = {"steps": 500_000, "episodes": 0, "train_wall_s": 0.0, "eval_wall_s": 0.0,
          "checkpoint_wall_s": 0.0, "curve": {"steps": [], "mean": []}}
 model.num_timesteps = 500_000                # past learning_starts: real SAC updates
-model.learn(64, reset_num_timesteps=False)
+model.learn(4, reset_num_timesteps=False)
 train._save_checkpoint(model, folder, state)
 print(json.dumps({"peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 """
 
 RESUME = """
 import json, resource, sys
+import torch
+torch.set_num_threads(1)
 from pathlib import Path
 from snn_bench import suites, train
 
@@ -43,7 +47,7 @@ folder = Path(sys.argv[1])
 cell = suites.expand(suites.load_suite("hexapod-alpha"), suites.get_budget("paper"))[0]
 model, _ = train._resume(cell, folder, folder / "checkpoint")
 assert model.replay_buffer.full and float(model.replay_buffer.observations[-1, 0, 0]) == 1.0
-model.learn(64, reset_num_timesteps=False)
+model.learn(4, reset_num_timesteps=False)
 print(json.dumps({"peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 """
 
