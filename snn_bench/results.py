@@ -127,10 +127,19 @@ def build_entries(
                 "wall_time_s": float(sum(m["wall_time_s"] for _, m in members)),
                 "run": run_name,
                 "trace": (trace_path or {}).get(key),
-                "notes": f"label {cell.label}" if cell.label != cell.agent else "",
+                "notes": _notes(cell, first),
             }
         )
     return entries
+
+
+def _notes(cell: Cell, metrics: Mapping[str, Any]) -> str:
+    notes = []
+    if cell.label != cell.agent:
+        notes.append(f"label {cell.label}")
+    if cell.agent.startswith("published-"):
+        notes.append(f"the authors' released weights, scored here: {metrics['citation']}")
+    return "; ".join(notes)
 
 
 def _fmt(value: float | None, digits: int = 3) -> str:
@@ -181,6 +190,7 @@ def table(
     labels: Mapping[str, str],
     first_cells: Mapping[str, Mapping[str, Any]],
     failed: Sequence[tuple[Cell, str]] = (),
+    skipped: Sequence[tuple[Cell, str]] = (),
 ):
     """A ``rich.table.Table`` of the entries (module docstring), failed cells listed last.
 
@@ -189,6 +199,7 @@ def table(
         labels: per entry key, the agent's label in the suite.
         first_cells: per entry key, the metrics of its first seed (for the episode spread).
         failed: ``(cell, error)`` of cells that failed.
+        skipped: ``(cell, reason)`` of published agents' cells whose weights were missing.
     """
     from rich.table import Table
 
@@ -227,12 +238,9 @@ def table(
             energy,
             f"{ratio:.1f}x" if ratio is not None else "-",
         )
-    for cell, error in failed:
-        out.add_row(
-            cell.env_id.removeprefix("SnnBench/"),
-            cell.label,
-            "FAILED",
-            error[:60],
-            *("",) * 6,
-        )
+    for status, rows in (("FAILED", failed), ("SKIPPED", skipped)):
+        for cell, why in rows:
+            out.add_row(
+                cell.env_id.removeprefix("SnnBench/"), cell.label, status, why[:60], *("",) * 6
+            )
     return out

@@ -108,6 +108,12 @@ def list_everything() -> str:
         spec = AGENTS[name]
         kind = "spiking" if spec.spiking else "DNN"
         lines.append(f"  {name:<18} {spec.algorithm.__name__:<5} {kind:<8} {spec.description}")
+    from .reference import PUBLISHED_AGENTS, reference_dir
+
+    lines += ["", f"Published networks (scored, not trained; weights from {reference_dir()}):"]
+    for name, agent in PUBLISHED_AGENTS.items():
+        kind = "spiking" if agent.spiking else "DNN"
+        lines.append(f"  {name:<20} {agent.algorithm:<5} {kind:<8} {agent.description}")
     lines += ["", "Suites (--suite; snn_bench/data/suites/):"]
     for name in suites.available_suites():
         suite = suites.load_suite(name)
@@ -203,7 +209,7 @@ class _Display:
             self.progress.start()
 
     def poll(self) -> None:
-        from .runs import METRICS_FILE, PROGRESS_FILE, read_json
+        from .runs import ERROR_FILE, METRICS_FILE, PROGRESS_FILE, SKIPPED_FILE, read_json
 
         for index, (_, folder) in enumerate(self.jobs):
             if folder in self._finished:
@@ -212,7 +218,7 @@ class _Display:
                 state = read_json(folder / PROGRESS_FILE)
             except (OSError, ValueError):
                 continue
-            finished = (folder / METRICS_FILE).exists() or (folder / "error.json").exists()
+            finished = any((folder / f).exists() for f in (METRICS_FILE, ERROR_FILE, SKIPPED_FILE))
             name = f"[{self.done_before + index + 1}/{self.total}] {folder.name}"
             reward = state.get("last_eval_reward")
             info = f"{state['steps_per_s']:.0f} steps/s" if state["steps_per_s"] else state["phase"]
@@ -282,8 +288,8 @@ def _execute(args: argparse.Namespace) -> int:
         state = runs.cell_state(folder)
         if state == "done":
             continue
-        if state == "failed":
-            (folder / runs.ERROR_FILE).unlink()
+        if state in ("failed", "skipped"):  # tried again: the cause may be gone
+            (folder / (runs.ERROR_FILE if state == "failed" else runs.SKIPPED_FILE)).unlink()
         jobs.append((cell, folder))
     done_before = len(cells) - len(jobs)
     print(
@@ -304,10 +310,12 @@ def _execute(args: argparse.Namespace) -> int:
         display.poll()
     finally:
         display.close()
-    finished, failed = [], []
+    finished, failed, skipped = [], [], []
     for cell, folder in zip(cells, folders, strict=True):
         if (folder / runs.METRICS_FILE).exists():
             finished.append((cell, runs.read_json(folder / runs.METRICS_FILE), folder))
+        elif (folder / runs.SKIPPED_FILE).exists():
+            skipped.append((cell, runs.read_json(folder / runs.SKIPPED_FILE)["reason"]))
         else:
             error = (
                 runs.read_json(folder / runs.ERROR_FILE)["error"]
@@ -321,13 +329,15 @@ def _execute(args: argparse.Namespace) -> int:
     for cell, metrics, _ in finished:
         first.setdefault(cell.key, metrics)
     console = Console(width=None if sys.stdout.isatty() else 200)
-    console.print(results.table(entries, labels, first, failed))
+    console.print(results.table(entries, labels, first, failed, skipped))
     console.print(
         f"Run folder: {run_dir} (a folder per cell: model, metrics.json, monitor CSV, trace)"
     )
     console.print(f"Results: {run_dir / 'leaderboard.json'}")
     if args.leaderboard or args.publish:
         console.print(f"Merged into: {_target(args, suite_name)}")
+    for cell, reason in skipped:
+        print(f"snn_bench.run: skipped {cell.label}: {reason}", file=sys.stderr)
     if failed:
         print(
             f"snn_bench.run: {len(failed)} of {len(cells)} cells failed (see their error.json)",

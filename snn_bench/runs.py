@@ -14,6 +14,7 @@ Layout of one run (``python -m snn_bench.run`` makes one per invocation)::
             model.zip, model.zip.vecnormalize.pkl   the final model and its normaliser
             metrics.json         the cell's scores (its presence marks the cell done)
             error.json           why the cell failed (its presence marks it failed)
+            skipped.json         why a published agent's cell did not run (its weights missing)
             actor.nir, trace.json   spiking actors' NIR graph; the small analysis trace
 
 Every JSON file is written atomically (a temp file in the same folder, then ``os.replace``), so
@@ -37,6 +38,7 @@ RUN_FILE = "run.json"
 CELL_FILE = "cell.json"
 METRICS_FILE = "metrics.json"
 ERROR_FILE = "error.json"
+SKIPPED_FILE = "skipped.json"
 PROGRESS_FILE = "progress.json"
 PACKAGES = (
     "snn-bench",
@@ -126,12 +128,14 @@ def load_run(path: str | Path) -> dict[str, Any]:
 
 
 def cell_state(cell_dir: Path) -> str:
-    """``"done"`` (metrics written), ``"failed"`` (error written), ``"partial"`` (a checkpoint
-    exists) or ``"new"``."""
+    """``"done"`` (metrics written), ``"failed"`` (error written), ``"skipped"`` (a published
+    agent's weights were missing), ``"partial"`` (a checkpoint exists) or ``"new"``."""
     if (cell_dir / METRICS_FILE).exists():
         return "done"
     if (cell_dir / ERROR_FILE).exists():
         return "failed"
+    if (cell_dir / SKIPPED_FILE).exists():
+        return "skipped"
     if (cell_dir / "checkpoint" / "state.json").exists():
         return "partial"
     return "new"

@@ -276,6 +276,8 @@ def check_cells(cells: Sequence[Cell]) -> None:
     import snn_bench  # noqa: F401  (registers the env ids)
     from snn_bench.agents import AGENTS
 
+    from .reference import PUBLISHED_AGENTS
+
     known_envs = sorted(gym.registry)
     checked: set[str] = set()
     for cell in cells:
@@ -295,8 +297,16 @@ def check_cells(cells: Sequence[Cell]) -> None:
                 gym.make(env_id, **kwargs).close()
             except (TypeError, ValueError) as exc:
                 raise ConfigError(f"env {env_id!r} refuses kwargs {dict(kwargs)}: {exc}") from None
+        if cell.agent in PUBLISHED_AGENTS:
+            if cell.agent_overrides:
+                raise ConfigError(
+                    f"{cell.agent} is a published network (scored, not trained): it takes no "
+                    f"overrides, got {dict(cell.agent_overrides)}"
+                )
+            continue
         if cell.agent not in AGENTS:
-            raise ConfigError(f"unknown agent {cell.agent!r}{_close(cell.agent, sorted(AGENTS))}")
+            known = sorted(AGENTS) + sorted(PUBLISHED_AGENTS)
+            raise ConfigError(f"unknown agent {cell.agent!r}{_close(cell.agent, known)}")
         try:
             AGENTS[cell.agent].resolved_hyperparameters(cell.env_id, cell.agent_overrides)
         except ValueError as exc:

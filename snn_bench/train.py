@@ -47,6 +47,7 @@ import resource
 import shutil
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -65,7 +66,8 @@ import snn_bench  # noqa: F401  (registers the env ids)
 from . import quantize
 from .agents import AGENTS, PopSanActor, RateSNN, SddpgActor, export_nir, policy_fn, save_model
 from .evaluation import evaluate
-from .runs import PROGRESS_FILE, json_safe, provenance, read_json, write_json
+from .reference import PUBLISHED_AGENTS, MissingReference, load_published, reference_dir
+from .runs import PROGRESS_FILE, SKIPPED_FILE, json_safe, provenance, read_json, write_json
 from .suites import Cell
 
 EVAL_SEED = 1_000_000
@@ -330,10 +332,7 @@ def _resume(cell: Cell, cell_dir: Path, checkpoint: Path) -> tuple[BaseAlgorithm
 
 
 def _curve_point(cell: Cell, model: BaseAlgorithm, index: int) -> float:
-    env = EpisodeTerms(
-        make_env(cell.eval_env_id or cell.env_id, dict(cell.eval_env_kwargs or cell.env_kwargs)),
-        cell.eval_pairs,
-    )
+    env = EpisodeTerms(make_env(*_eval_env(cell)), cell.eval_pairs)
     try:
         result = evaluate(
             env, policy_fn(model), cell.eval_curve_episodes, CURVE_SEED + 1000 * index
@@ -389,9 +388,58 @@ def train(cell: Cell, cell_dir: Path) -> tuple[BaseAlgorithm, dict]:
     return model, state
 
 
-def spiking_network(model: BaseAlgorithm) -> torch.nn.Module | None:
-    """The spiking actor inside ``model``'s policy (PopSAN, SDDPG or rate SNN), None for a DNN."""
-    for module in model.policy.modules():
+@dataclass(frozen=True)
+class Scored:
+    """What scoring needs of a trained model or a published policy.
+
+    Attributes:
+        act: one raw observation -> one action (:func:`snn_bench.agents.policy_fn`).
+        counted: the network whose operations are counted during the evaluation.
+        spiking: the spiking actor (PopSAN, SDDPG or rate SNN), None for a DNN.
+        act_8bit: ``act`` with the spiking core's weights quantised to 8 bits (spiking only).
+        normalize: the observation as the network's input sees it (for the trace).
+    """
+
+    act: Callable[[np.ndarray], np.ndarray]
+    counted: torch.nn.Module
+    spiking: torch.nn.Module | None
+    act_8bit: Callable[[np.ndarray], np.ndarray] | None
+    normalize: Callable[[np.ndarray], np.ndarray]
+
+    @classmethod
+    def of_model(cls, model: BaseAlgorithm) -> Scored:
+        """A trained SB3 model (its ``VecNormalize`` applied by ``policy_fn``)."""
+        network = _spiking_module(model.policy)
+        normalizer = model.get_vec_normalize_env()
+        low = quantize.quantize_weights(model.policy) if network is not None else None
+        return cls(
+            act=policy_fn(model),
+            counted=model.policy,
+            spiking=network,
+            act_8bit=policy_fn(model, network=low) if low is not None else None,
+            normalize=normalizer.normalize_obs if normalizer is not None else _identity,
+        )
+
+    @classmethod
+    def of_published(cls, policy: torch.nn.Module) -> Scored:
+        """A published policy (it applies its own input transformation)."""
+        network = _spiking_module(policy)
+        return cls(
+            act=policy_fn(policy),
+            counted=policy,
+            spiking=network,
+            act_8bit=policy_fn(quantize.quantize_weights(policy)) if network is not None else None,
+            normalize=_identity,
+        )
+
+
+def _identity(obs: np.ndarray) -> np.ndarray:
+    return obs
+
+
+def _spiking_module(network: torch.nn.Module) -> torch.nn.Module | None:
+    """The spiking actor inside ``network`` (PopSAN, SDDPG or rate SNN), None for a DNN."""
+    for module in network.modules():
         if isinstance(module, SPIKING_NETWORKS):
             return module
     return None
@@ -417,26 +465,26 @@ def _hexapod_scores(terms: list[dict[str, float]], rewards: list[float]) -> dict
     }
 
 
-def score(cell: Cell, model: BaseAlgorithm, cell_dir: Path) -> dict[str, Any]:
-    """Every score of the trained ``model`` (module docstring, "Scoring")."""
-    env_id = cell.eval_env_id or cell.env_id
-    env_kwargs = dict(cell.eval_env_kwargs or cell.env_kwargs)
+def _eval_env(cell: Cell) -> tuple[str, dict[str, Any]]:
+    return cell.eval_env_id or cell.env_id, dict(cell.eval_env_kwargs or cell.env_kwargs)
+
+
+def score(cell: Cell, scored: Scored, cell_dir: Path) -> dict[str, Any]:
+    """Every score of a trained model or published policy (module docstring, "Scoring")."""
+    env_id, env_kwargs = _eval_env(cell)
+    seed = EVAL_SEED + 1000 * cell.seed
     env = EpisodeTerms(make_env(env_id, env_kwargs), cell.eval_pairs)
     try:
-        result = evaluate(
-            env, policy_fn(model), cell.eval_episodes, EVAL_SEED, count_ops=model.policy
-        )
+        result = evaluate(env, scored.act, cell.eval_episodes, seed, count_ops=scored.counted)
         terms = env.episodes[: cell.eval_episodes]
     finally:
         env.close()
     if env_id == "SnnBench/Hexapod-v0":
         result.update(_hexapod_scores(terms, result["reward"]["returns"]))
-    network = spiking_network(model)
-    if network is not None:
-        low = quantize.quantize_weights(model.policy)
+    if scored.act_8bit is not None:
         env = EpisodeTerms(make_env(env_id, env_kwargs), cell.eval_pairs)
         try:
-            quantized = evaluate(env, policy_fn(model, network=low), cell.eval_episodes, EVAL_SEED)
+            quantized = evaluate(env, scored.act_8bit, cell.eval_episodes, seed)
         finally:
             env.close()
         result["quantized_8bit"] = {
@@ -444,38 +492,37 @@ def score(cell: Cell, model: BaseAlgorithm, cell_dir: Path) -> dict[str, Any]:
             "success_rate": quantized["success_rate"],
             "reward_change": quantized["reward"]["mean"] - result["reward"]["mean"],
         }
+    if scored.spiking is not None:
         try:
-            export_nir(network, cell_dir / "actor.nir")
+            export_nir(scored.spiking, cell_dir / "actor.nir")
             result["nir"] = {"file": "actor.nir", "error": None}
         except ValueError as exc:  # a network NIR cannot express (recorded, not fatal)
             result["nir"] = {"file": None, "error": str(exc)}
-    write_json(cell_dir / "trace.json", json_safe(trace(cell, model, network)))
+    write_json(cell_dir / "trace.json", json_safe(trace(cell, scored, seed)))
     return result
 
 
-def trace(cell: Cell, model: BaseAlgorithm, network: torch.nn.Module | None) -> dict[str, Any]:
+def trace(cell: Cell, scored: Scored, seed: int) -> dict[str, Any]:
     """The small analysis trace of one evaluation episode (module docstring)."""
-    env_id = cell.eval_env_id or cell.env_id
-    env = make_env(env_id, dict(cell.eval_env_kwargs or cell.env_kwargs))
-    act = policy_fn(model)
-    normalizer = model.get_vec_normalize_env()
+    env_id, env_kwargs = _eval_env(cell)
+    env = make_env(env_id, env_kwargs)
     encoded: list[np.ndarray] = []
     hook = None
-    if isinstance(network, PopSanActor):
-        hook = network.encoder.register_forward_hook(
+    if isinstance(scored.spiking, PopSanActor):
+        hook = scored.spiking.encoder.register_forward_hook(
             lambda _m, _i, out: encoded.append(out.detach().sum(0).reshape(-1).numpy())
         )
     observations, height, vz = [], [], []
     try:
-        obs, _ = env.reset(seed=EVAL_SEED)
-        torch.manual_seed(EVAL_SEED)
+        obs, _ = env.reset(seed=seed)
+        torch.manual_seed(seed)
         for _ in range(TRACE_STEPS):
-            observations.append(normalizer.normalize_obs(obs) if normalizer is not None else obs)
+            observations.append(scored.normalize(obs))
             if env_id == "SnnBench/Hexapod-v0":
                 physics = env.unwrapped.physics
                 height.append(float(physics.torso_position()[2]))
                 vz.append(float(physics.data.qvel[2]))
-            obs, _, terminated, truncated, _ = env.step(act(obs))
+            obs, _, terminated, truncated, _ = env.step(scored.act(obs))
             if terminated or truncated:
                 break
     finally:
@@ -505,9 +552,11 @@ def _pca2(data: np.ndarray) -> dict[str, Any]:
     }
 
 
-def run_cell(cell_data: dict[str, Any], cell_dir: str) -> dict[str, Any]:
+def run_cell(cell_data: dict[str, Any], cell_dir: str) -> dict[str, Any] | None:
     """Train and score one cell into ``cell_dir`` (created if missing); resume from its last
-    checkpoint if it has one. Returns what ``metrics.json`` holds.
+    checkpoint if it has one. A published agent (:mod:`snn_bench.reference`) is scored
+    without training; if its weight files are missing the cell writes ``skipped.json`` (the
+    paths looked for) and returns None. Returns what ``metrics.json`` holds.
 
     One torch thread: cells run side by side, one per core.
     """
@@ -516,34 +565,54 @@ def run_cell(cell_data: dict[str, Any], cell_dir: str) -> dict[str, Any]:
     folder = Path(cell_dir)
     folder.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    spec = AGENTS[cell.agent]
-    hp = spec.resolved_hyperparameters(cell.env_id, cell.agent_overrides)
     write_json(folder / "cell.json", cell.to_dict())
+    if cell.agent in PUBLISHED_AGENTS:
+        published = PUBLISHED_AGENTS[cell.agent]
+        try:
+            policy = load_published(cell.agent)
+        except MissingReference as exc:
+            write_json(folder / SKIPPED_FILE, {"reason": str(exc)})
+            return None
+        algorithm, spiking, citation, hp = (
+            published.algorithm,
+            published.spiking,
+            published.citation,
+            {"files": [str(reference_dir() / f) for f in published.files]},
+        )
+        state = {"steps": 0, "episodes": 0, "train_wall_s": 0.0, "curve": {"steps": [], "mean": []}}
+        scored = Scored.of_published(policy)
+    else:
+        spec = AGENTS[cell.agent]
+        algorithm, spiking, citation = spec.algorithm.__name__, spec.spiking, spec.citation
+        hp = _plain(spec.resolved_hyperparameters(cell.env_id, cell.agent_overrides))
     write_json(
         folder / "config.json",
         json_safe(
             {
                 "cell": cell.to_dict(),
-                "algorithm": spec.algorithm.__name__,
-                "spiking": spec.spiking,
-                "citation": spec.citation,
-                "hyperparameters": _plain(hp),
+                "algorithm": algorithm,
+                "spiking": spiking,
+                "citation": citation,
+                "hyperparameters": hp,
                 **provenance(),
             }
         ),
     )
-    model, state = train(cell, folder)
-    state["phase"] = "scoring"
-    write_progress(folder, state, cell, state["steps"], 0.0)
-    save_model(model, folder / "model.zip")
+    if cell.agent not in PUBLISHED_AGENTS:
+        model, state = train(cell, folder)
+        state["phase"] = "scoring"
+        write_progress(folder, state, cell, state["steps"], 0.0)
+        save_model(model, folder / "model.zip")
+        scored = Scored.of_model(model)
     write_json(folder / "learning_curve.json", state["curve"])
-    scores = score(cell, model, folder)
+    scores = score(cell, scored, folder)
     metrics = json_safe(
         {
             "cell": cell.to_dict(),
-            "algorithm": spec.algorithm.__name__,
-            "spiking": spec.spiking,
-            "precision": _plain(hp).get("policy_kwargs", {}).get("precision", "fp32"),
+            "algorithm": algorithm,
+            "spiking": spiking,
+            "citation": citation,
+            "precision": hp.get("policy_kwargs", {}).get("precision", "fp32"),
             "steps": state["steps"],
             "episodes": state["episodes"],
             "train_wall_s": state["train_wall_s"],

@@ -41,8 +41,12 @@ def test_suites_are_the_grids_the_papers_ran():
         f"SnnBench/{t}-v0" for t in ("HalfCheetah", "Hopper", "Walker2d", "Ant")
     }
     nav = suites.expand(suites.load_suite("navigation"), budget)
-    assert {c.eval_env_id for c in nav} == {"SnnBench/MaplessNav-Test-v0"}
+    trained = [c for c in nav if c.env_id == "SnnBench/MaplessNav-Curriculum-v0"]
+    assert {c.agent for c in trained} == {"sddpg", "ddpg-nav"}
+    assert {c.eval_env_id for c in trained} == {"SnnBench/MaplessNav-Test-v0"}
     assert all(c.eval_episodes == 200 and c.eval_pairs for c in nav)
+    published = {c.agent for c in [*nav, *loco] if c.agent.startswith("published-")}
+    assert published == {"published-sddpg", "published-ddpg-nav", "published-popsan-td3"}
     quick = suites.expand(suites.load_suite("quick"), budget)
     families = {c.env_id.split("/")[1].split("-")[0] for c in quick}
     assert families == {"MaplessNav", "ArmReachDense", "HalfCheetah", "Hexapod"}

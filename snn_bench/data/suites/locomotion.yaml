@@ -17,3 +17,5 @@ cells:
     agents: *all
   - env: SnnBench/Ant-v0
     agents: *all
+  - env: SnnBench/HalfCheetah-v0
+    agents: [published-popsan-td3]   # the authors' released actor, scored (snn_bench.reference)

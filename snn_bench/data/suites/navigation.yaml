@@ -12,3 +12,7 @@ cells:
     eval_env: SnnBench/MaplessNav-Test-v0
     eval_episodes: 200
     eval_pairs: true
+  - env: SnnBench/MaplessNav-Test-v0
+    agents: [published-sddpg, published-ddpg-nav]   # the authors' released actors, scored
+    eval_episodes: 200
+    eval_pairs: true
