@@ -558,6 +558,9 @@ def test_render_writes_markdown_and_a_self_contained_page_with_every_plot(tmp_pa
     assert "(c) trained encoder" in figures["quick-observation-pca"]
     assert not re.search(r"""(src|href)\s*=\s*["']?\s*(https?:)?//""", page)
     assert "<script" not in page and "@import" not in page
+    ids = re.findall(r'\bid="([^"]+)"', page)
+    assert len(ids) == len(set(ids))
+    assert set(re.findall(r'(?:href="|url\()#([^")]+)', page)) <= set(ids)
     assert not re.search(r"url\((?!#)", page)
 
 
