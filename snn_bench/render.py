@@ -465,8 +465,16 @@ def _svg(figure: Figure, salt: str) -> str:
         figure.savefig(buffer, format="svg", metadata={"Date": None})
     text = buffer.getvalue()
     text = re.sub(r"<metadata>.*?</metadata>", "", text[text.index("<svg") :], flags=re.S)
-    # one page holds several SVGs: prefix every id and internal reference with the plot's id
-    text = re.sub(r'\bid="([^"]+)"', lambda m: f'id="{salt}-{m[1]}"', text)
+    # One page holds several SVGs: prefix every id and internal reference with the plot's id;
+    # a repeated id (matplotlib names identical raster images alike) gets a number too.
+    seen: dict[str, int] = defaultdict(int)
+
+    def unique(match: re.Match) -> str:
+        seen[match[1]] += 1
+        suffix = "" if seen[match[1]] == 1 else f"-{seen[match[1]]}"
+        return f'id="{salt}-{match[1]}{suffix}"'
+
+    text = re.sub(r'\bid="([^"]+)"', unique, text)
     return re.sub(r'(href="|url\()#([^")]+)', lambda m: f"{m[1]}#{salt}-{m[2]}", text)
 
 
