@@ -1,13 +1,21 @@
-"""Helpers every SnnBench environment shares: action validation and clipping.
+"""Helpers every SnnBench environment shares: action validation and kwarg checks.
 
-Every env calls :func:`validate_action` first thing in ``step``. It guarantees the contract of
-``../shared/spec/envs.md``: a mis-shaped, non-numeric or non-finite action raises a
-``ValueError`` that names the env and the problem *before* any state changes (so the env stays
-usable and behaves as if the bad call never happened); a finite out-of-range action is clipped
-to the Box and the number of clipped elements is reported (``info["clipped_actions"]``).
+Every env calls :func:`validate_action` first thing in ``step``. It guarantees the suite's
+action contract: a mis-shaped, non-numeric or non-finite action raises a ``ValueError`` that
+names the env and the problem *before* any state changes (so the env stays usable and behaves
+as if the bad call never happened); a finite out-of-range action is clipped to the Box and the
+number of clipped elements is reported (``info["clipped_actions"]``).
+
+The ``check_*`` functions are the one set of constructor-argument checks the envs (and
+:mod:`snn_bench.envs.cot`) use: each returns the value in its canonical type or raises a
+``ValueError`` ``"<owner>: <name> must be <what>, got <value>"`` (``owner``, e.g. the env's
+name, is optional). Booleans are never numbers, and text is never a number, even numeric text.
 """
 
 from __future__ import annotations
+
+import math
+from collections.abc import Collection
 
 import numpy as np
 from gymnasium import spaces
@@ -62,3 +70,77 @@ def env_name(env) -> str:
     """The registered id of ``env`` if it was made with ``gym.make``, else its class name."""
     spec = getattr(env, "spec", None)
     return spec.id if spec is not None else type(env).__name__
+
+
+def is_int(value) -> bool:
+    """Whether ``value`` is a Python or NumPy integer (not a bool)."""
+    return isinstance(value, int | np.integer) and not isinstance(value, bool | np.bool_)
+
+
+def is_number(value) -> bool:
+    """Whether ``value`` is a finite real Python or NumPy number (not a bool)."""
+    real = isinstance(value, int | float | np.integer | np.floating)
+    return real and not isinstance(value, bool | np.bool_) and math.isfinite(value)
+
+
+def check_number(
+    name: str,
+    value,
+    low: float = -math.inf,
+    high: float = math.inf,
+    *,
+    low_open: bool = False,
+    high_open: bool = False,
+    owner: str = "",
+) -> float:
+    """``value`` as a float, checked to be a finite number between ``low`` and ``high``.
+
+    ``low``/``high`` are included unless ``low_open``/``high_open``; infinite ones are no bound.
+
+    Raises:
+        ValueError: ``"<owner>: <name> must be a finite number <range>, got <value>"``.
+    """
+    if is_number(value):
+        above = value > low if low_open else value >= low
+        if above and (value < high if high_open else value <= high):
+            return float(value)
+    if math.isinf(low) and math.isinf(high):
+        bounds = ""
+    elif math.isinf(high):
+        bounds = f" {'>' if low_open else '>='} {low:g}"
+    elif math.isinf(low):
+        bounds = f" {'<' if high_open else '<='} {high:g}"
+    else:
+        bounds = f" in {'(' if low_open else '['}{low:g}, {high:g}{')' if high_open else ']'}"
+    raise ValueError(f"{_prefix(owner)}{name} must be a finite number{bounds}, got {value!r}")
+
+
+def check_int(name: str, value, low: int = 1, *, owner: str = "") -> int:
+    """``value`` as an int, checked to be an integer ``>= low``.
+
+    Raises:
+        ValueError: ``"<owner>: <name> must be an integer >= <low>, got <value>"``.
+    """
+    if is_int(value) and value >= low:
+        return int(value)
+    raise ValueError(f"{_prefix(owner)}{name} must be an integer >= {low}, got {value!r}")
+
+
+def check_bool(name: str, value, *, owner: str = "") -> bool:
+    """``value`` as a bool, checked to be a Python or NumPy bool (not 0/1 or text)."""
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    raise ValueError(f"{_prefix(owner)}{name} must be a bool, got {value!r}")
+
+
+def check_choice(name: str, value, choices: Collection, *, owner: str = ""):
+    """``value``, checked to be one of ``choices`` (e.g. a render mode, with ``None``)."""
+    if any(
+        value is choice or (type(value) is type(choice) and value == choice) for choice in choices
+    ):
+        return value
+    raise ValueError(f"{_prefix(owner)}{name} must be one of {list(choices)}, got {value!r}")
+
+
+def _prefix(owner: str) -> str:
+    return f"{owner}: " if owner else ""

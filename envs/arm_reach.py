@@ -6,16 +6,16 @@ Description
     bring its effector to a target cylinder, commanding only its first three joints (shoulder
     yaw, shoulder pitch, elbow pitch); joints 4-6 (forearm roll, wrist pitch, wrist roll) exist
     in the model and are held at 0. One step is one *reach*: the action is an absolute joint
-    target and the arm moves there at once. The task follows the seed paper on arm reach named
-    in ``shared/spec/envs.md`` section 2 (a HoLLiE arm in the Neurorobotics Platform, trained on
-    its first three joints with TD3 and with spiking networks); the exact bibliographic entry of
-    that paper is not in the spec. The spec takes from it the setting (the HoLLiE arm trained
-    on its first three joints, a dense distance reward, success within a distance threshold,
-    the mean final distance reported beside the success rate) and these reference results
-    (NRP, 3 joints, TD3 with the dense reward, 10k episodes): success 0.87 at 10 cm and 0.54 at
-    5 cm; the paper's own SNN agents reached 0.0-0.28, best 0.7. The arm's lengths are those of
-    the public NRP HoLLiE model as given in the spec; the rest (rewards' values, tries, the
-    table-crossing rule, the motions) is the spec's or this module's.
+    target and the arm moves there at once. The task follows "Spiking neural networks for
+    robotic arm reaching with reinforcement learning" (the seed paper on arm reach; its venue
+    is not known to this project), which trained a HoLLiE arm in the Neurorobotics Platform
+    (NRP) on its first three joints with TD3 and with spiking networks. From it come the
+    setting (the HoLLiE arm trained on its first three joints, a dense distance reward, success
+    within a distance threshold, the mean final distance reported beside the success rate, 8
+    tries per episode) and its reference results (NRP, 3 joints, TD3 with the dense reward, 10k
+    episodes): success 0.87 at 10 cm and 0.54 at 5 cm; its own SNN agents reached 0.0-0.28,
+    best 0.7. The arm's lengths are those of the public NRP HoLLiE model; the rest (the
+    rewards' values, the table-crossing rule, the motions) is this benchmark's design.
 
     The world is built in PyBullet (DIRECT mode, headless) from two URDFs written for this
     project, ``assets/hollie_arm.urdf`` and ``assets/table.urdf``. Each env owns one PyBullet
@@ -126,9 +126,10 @@ Arguments
     ``cylinder_radius=0.03`` and ``cylinder_height=0.06`` (m, the drawn target; the radius is
     also the goal's margin from the table edges), ``normalize_obs=True``,
     ``render_mode`` (None | "rgb_array"), ``render_width=480``, ``render_height=360`` (pixels).
-    The defaults of ``tries_per_episode``, ``proximity``, the rewards, ``path_substeps`` and
-    the geometry are the spec's; ``settle_time``, ``ramp_fraction``, ``sim_timestep``,
-    ``goal_height_range``, the cylinder size and the image size are this module's choices.
+    The defaults of ``tries_per_episode`` (the paper's 8), ``proximity``, the rewards,
+    ``path_substeps`` and the geometry are the benchmark's design; ``settle_time``,
+    ``ramp_fraction``, ``sim_timestep``, ``goal_height_range``, the cylinder size and the
+    image size are this module's choices.
     ``proximity`` may be changed between episodes (``ProximityCurriculum`` does).
 
     Pickling rebuilds the PyBullet world from these arguments and restores the generator and
@@ -159,7 +160,7 @@ import numpy as np
 import pybullet as p
 from gymnasium import spaces
 
-from ._common import env_name, validate_action
+from ._common import check_choice, check_int, check_number, env_name, validate_action
 
 ASSETS = Path(__file__).resolve().parent / "assets"
 ARM_URDF = ASSETS / "hollie_arm.urdf"
@@ -179,27 +180,14 @@ GRAVITY = -9.81
 GOAL_BATCH = 16
 GOAL_MAX_DRAWS = 2000
 CAMERA = {"target": (0.35, 0.0, 1.15), "distance": 2.0, "yaw": -130.0, "pitch": -25.0, "fov": 50.0}
+_NAME = "ArmReach"
 REWARDS = ("dense", "sparse")
 MOTIONS = ("kinematic", "dynamic")
 
 
-def _finite(name: str, value, positive: bool = False) -> float:
-    """``value`` as a finite float (and > 0 if ``positive``), else a ValueError naming it."""
-    try:
-        number = float(value)
-    except (TypeError, ValueError):
-        number = math.nan
-    if not math.isfinite(number) or (positive and number <= 0.0):
-        kind = "a positive finite number" if positive else "a finite number"
-        raise ValueError(f"{name} must be {kind}, got {value!r}")
-    return number
-
-
-def _positive_int(name: str, value) -> int:
-    """``value`` as an int >= 1, else a ValueError naming it."""
-    if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 1:
-        raise ValueError(f"{name} must be a positive integer, got {value!r}")
-    return int(value)
+def _positive(name: str, value, high: float = math.inf, *, high_open: bool = False) -> float:
+    """``value`` as a float in ``(0, high]`` (or ``(0, high)``), else a ValueError naming it."""
+    return check_number(name, value, 0.0, high, low_open=True, high_open=high_open, owner=_NAME)
 
 
 class ArmPhysics:
@@ -374,14 +362,12 @@ class ArmReachEnv(gym.Env):
         render_width: int = 480,
         render_height: int = 360,
     ):
-        if reward not in REWARDS:
-            raise ValueError(f"reward must be one of {REWARDS}, got {reward!r}")
-        if motion not in MOTIONS:
-            raise ValueError(f"motion must be one of {MOTIONS}, got {motion!r}")
-        if render_mode not in (None, *self.metadata["render_modes"]):
-            raise ValueError(f"render_mode must be None or 'rgb_array', got {render_mode!r}")
+        check_choice("reward", reward, REWARDS, owner=_NAME)
+        check_choice("motion", motion, MOTIONS, owner=_NAME)
+        modes = (None, *self.metadata["render_modes"])
+        check_choice("render_mode", render_mode, modes, owner=_NAME)
         tries_per_episode, path_substeps, render_width, render_height = (
-            _positive_int(name, value)
+            check_int(name, value, owner=_NAME)
             for name, value in (
                 ("tries_per_episode", tries_per_episode),
                 ("path_substeps", path_substeps),
@@ -390,7 +376,7 @@ class ArmReachEnv(gym.Env):
             )
         )
         success_reward, step_penalty, violation_penalty = (
-            _finite(name, value)
+            check_number(name, value, owner=_NAME)
             for name, value in (
                 ("success_reward", success_reward),
                 ("step_penalty", step_penalty),
@@ -398,7 +384,7 @@ class ArmReachEnv(gym.Env):
             )
         )
         settle_time, sim_timestep, cylinder_radius, cylinder_height = (
-            _finite(name, value, positive=True)
+            _positive(name, value)
             for name, value in (
                 ("settle_time", settle_time),
                 ("sim_timestep", sim_timestep),
@@ -406,9 +392,7 @@ class ArmReachEnv(gym.Env):
                 ("cylinder_height", cylinder_height),
             )
         )
-        ramp_fraction = _finite("ramp_fraction", ramp_fraction, positive=True)
-        if ramp_fraction > 1.0:
-            raise ValueError(f"ramp_fraction must be in (0, 1], got {ramp_fraction!r}")
+        ramp_fraction = _positive("ramp_fraction", ramp_fraction, 1.0)
         try:
             low, high = (float(h) for h in goal_height_range)
         except (TypeError, ValueError):
@@ -483,7 +467,7 @@ class ArmReachEnv(gym.Env):
 
     @proximity.setter
     def proximity(self, value: float) -> None:
-        self._proximity = _finite("proximity", value, positive=True)
+        self._proximity = _positive("proximity", value)
 
     @property
     def goal(self) -> tuple[float, float, float]:
@@ -682,8 +666,8 @@ class ProximityCurriculum(gym.Wrapper):
     the floor after 11 shrinks) and the record starts afresh. The new threshold applies from the
     next ``reset``. Its state is in every ``info["curriculum"]``: ``proximity`` (m, in force this
     episode), ``success_rate`` (of the recorded episodes, 0.0 before the first) and ``episodes``
-    (recorded at this threshold). These defaults are this module's choices; the spec fixes only
-    the 0.20 m start and the 0.02 m floor.
+    (recorded at this threshold). The 0.20 m start is the seed paper's proximity ("Spiking
+    neural networks for robotic arm reaching with reinforcement learning", Table I).
     """
 
     def __init__(
@@ -701,16 +685,12 @@ class ProximityCurriculum(gym.Wrapper):
                 f"ProximityCurriculum needs an env with a 'proximity' attribute, got "
                 f"{type(env.unwrapped).__name__}"
             )
-        start, floor = _finite("start", start, True), _finite("floor", floor, True)
+        start, floor = _positive("start", start), _positive("floor", floor)
         if floor > start:
             raise ValueError(f"need floor <= start, got floor={floor!r}, start={start!r}")
-        success_threshold = _finite("success_threshold", success_threshold, True)
-        if success_threshold > 1.0:
-            raise ValueError(f"success_threshold must be in (0, 1], got {success_threshold!r}")
-        window = _positive_int("window", window)
-        shrink = _finite("shrink", shrink, True)
-        if shrink >= 1.0:
-            raise ValueError(f"shrink must be in (0, 1), got {shrink!r}")
+        success_threshold = _positive("success_threshold", success_threshold, 1.0)
+        window = check_int("window", window, owner=_NAME)
+        shrink = _positive("shrink", shrink, 1.0, high_open=True)
         self.proximity = start
         self.floor = floor
         self.success_threshold = success_threshold

@@ -20,10 +20,11 @@ and walks towards world -x still has a CoT; for the Gymnasium locomotion wrapper
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 
 import numpy as np
+
+from ._common import check_number
 
 
 def cost_of_transport(
@@ -67,19 +68,14 @@ def cost_of_transport(
         )
     if np.any(power < 0.0):
         raise ValueError(f"power_w must be >= 0 (a sum of |tau * qdot|), got {power.min()}")
-    for name, value in (("total_mass_kg", total_mass_kg), ("dt_s", dt_s), ("g", g)):
-        numeric = isinstance(value, int | float | np.number) and not isinstance(value, bool)
-        if not (numeric and math.isfinite(value) and value > 0):
-            raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-    numeric = isinstance(min_distance_m, int | float | np.number) and not isinstance(
-        min_distance_m, bool
-    )
-    if not (numeric and math.isfinite(min_distance_m) and min_distance_m >= 0):
-        raise ValueError(f"min_distance_m must be a finite number >= 0, got {min_distance_m!r}")
+    mass = check_number("total_mass_kg", total_mass_kg, 0.0, low_open=True)
+    dt = check_number("dt_s", dt_s, 0.0, low_open=True)
+    gravity = check_number("g", g, 0.0, low_open=True)
+    threshold = check_number("min_distance_m", min_distance_m, 0.0)
     travelled = float(np.sum(distance))
-    if travelled <= min_distance_m:
+    if travelled <= threshold:
         return None
-    return float(np.sum(power)) * float(dt_s) / (float(total_mass_kg) * float(g) * travelled)
+    return float(np.sum(power)) * dt / (mass * gravity * travelled)
 
 
 def _finite_vector(name: str, values: Sequence[float]) -> np.ndarray:

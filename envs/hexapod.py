@@ -10,20 +10,22 @@ Description
     "stopped" line); the benchmark asks which agents still walk, and at what cost of transport
     (:func:`snn_bench.envs.cot.cost_of_transport`).
 
-    The model is ``assets/hexapod.xml`` (our own, at the scale of the spec's feasibility model):
-    a 0.6 x 0.24 x 0.08 m torso and six legs, 3.9 kg in all. Legs, in the order used everywhere
-    below: ``lf, lm, lr, rf, rm, rr`` (left front, left middle, left rear, then right). Each leg
-    has a 2-DoF shoulder (``yaw``: + moves the foot forward; ``pitch``: + presses the foot down),
-    a 1-DoF ``elbow`` (+ moves the foot inward) and a passive ``wrist``, a sprung slide along the
-    shin (+ retracts the foot; 800 N/m). The hinges are springs of 40 N m/rad about the standing
-    pose, so zero torque stands. 24 leg joints, 18 torque motors (the hinges), physics timestep
-    0.005 s, 4 physics steps per action (control step ``dt`` = 0.02 s).
+    The model is ``assets/hexapod.xml`` (this project's own): a 0.6 x 0.24 x 0.08 m torso and
+    six legs, 3.9 kg in all. Legs, in the order used everywhere below: ``lf, lm, lr, rf, rm,
+    rr`` (left front, left middle, left rear, then right). Each leg has a 2-DoF shoulder
+    (``yaw``: + moves the foot forward; ``pitch``: + presses the foot down), a 1-DoF ``elbow``
+    (+ moves the foot inward) and a passive ``wrist``, a sprung slide along the shin (+ retracts
+    the foot; 800 N/m). The hinges are springs of 40 N m/rad about the standing pose, so zero
+    torque stands. 24 leg joints, 18 torque motors (the hinges), physics timestep 0.005 s, 4
+    physics steps per action (control step ``dt`` = 0.02 s).
 
-    It is built the dm_control way: :class:`HexapodPhysics` (a ``dm_control.mujoco.Physics``
-    with named accessors) and :class:`HexapodTask` (a ``dm_control.suite.base.Task`` composing
-    them); :func:`load_dm_env` returns it as a dm_control ``control.Environment``.
-    :class:`HexapodEnv`, the Gymnasium env, runs the same physics and task with a fast inner
-    loop on MuJoCo's raw ``mjData`` (tested to give identical observations and rewards). Like
+    It is built the dm_control way: :class:`HexapodPhysics` (a ``dm_control.mujoco.Physics``)
+    and :class:`HexapodTask` (a ``dm_control.suite.base.Task``); :func:`load_dm_env` returns
+    them as a dm_control ``control.Environment``. :class:`HexapodEnv`, the Gymnasium env, steps
+    the same physics with MuJoCo's raw ``mj_step`` calls. Both read the observation, the torso
+    pose and the power through the physics' one :class:`HexapodReadout` and compute the reward
+    with the task's one :meth:`HexapodTask.terms` (tested to give identical observations and
+    rewards). The observation's parts are named slices (:data:`OBSERVATION_PARTS`). Like
     dm_control (``legacy_step``), a step ends with ``mj_step1``, so positions, velocities and
     the quantities derived from them (uprightness, velocimeter, gyro, actuator velocities) are
     current; acceleration-stage sensors (accelerometer, toe force and torque) are those of the
@@ -60,12 +62,14 @@ Observation Space
 
 Rewards
     ``reward = forward + survive + energy``, the three terms in ``info["reward_terms"]``
-    (they sum exactly to the reward):
+    (they sum exactly to the reward), weighted as Gymnasium's ``Ant-v5`` weights its terms:
 
-    - ``forward = v``: the torso's forward progress this step (see Forward Progress) divided by
-      the control step, m/s (``info["x_velocity"]``);
-    - ``survive = s``: 1 while not fallen, 0 on the step it falls;
+    - ``forward = forward_reward_weight * v`` with ``v`` the torso's forward progress this
+      step (see Forward Progress) divided by the control step, m/s (``info["x_velocity"]``);
+    - ``survive``: ``survive_reward`` while not fallen, 0 on the step it falls;
     - ``energy = -alpha * sum_i a_i^2`` with ``a`` the clipped action.
+
+    With the default weights (1 and 1) this is the seed paper's ``v + s - alpha * sum(a^2)``.
 
 Forward Progress
     One definition serves the reward's ``forward`` term, ``info["distance_m"]``,
@@ -113,8 +117,12 @@ Arguments
     - ``reset_noise_scale`` (float, default 0.05, ``>= 0``): starting-state jitter;
     - ``random_initial_yaw`` (bool, default False): start each episode facing a random
       direction (see Starting State);
+    - ``forward_reward_weight`` (float, default 1.0, ``>= 0``): weight of the forward term;
+    - ``survive_reward`` (float, default 1.0, ``>= 0``): reward per step while not fallen;
     - ``render_mode`` (``None`` or ``"rgb_array"``): frames from a camera that tracks the robot;
     - ``width``, ``height`` (int, default 640 x 480): size of rendered frames.
+
+    A bad value or an unknown kwarg raises ``ValueError`` naming it.
 
 Walked
     :func:`walked` is the rule for "this episode walked": a forward-progress sum of at least
@@ -127,6 +135,7 @@ Version History
 from __future__ import annotations
 
 import collections
+import inspect
 import math
 from pathlib import Path
 
@@ -138,7 +147,14 @@ from dm_control.rl import control
 from dm_control.suite import base
 from gymnasium import spaces
 
-from ._common import env_name, validate_action
+from ._common import (
+    check_bool,
+    check_choice,
+    check_int,
+    check_number,
+    env_name,
+    validate_action,
+)
 
 MODEL_PATH = Path(__file__).with_name("assets") / "hexapod.xml"
 LEGS = ("lf", "lm", "lr", "rf", "rm", "rr")
@@ -178,6 +194,7 @@ order of magnitude each (measured on this model, tested in tests/envs/test_hexap
 and spinning in place about 0 m, while the open-loop tripod gait of the tests (1.5 Hz, full
 amplitude) makes about 2 m.
 """
+_NAME = "Hexapod-v0"
 _MIN_HEADING = 1e-6
 _BAD_STATE = slice(mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQACC + 1)
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
@@ -192,12 +209,10 @@ def walked(distance_m_total: float, min_distance_m: float = WALKED_MIN_DISTANCE_
     Raises:
         ValueError: either argument is not a finite number, or ``min_distance_m <= 0``.
     """
-    for name, value in (("distance_m_total", distance_m_total), ("min_distance_m", min_distance_m)):
-        if not _is_finite_number(value):
-            raise ValueError(f"walked: {name} must be a finite number, got {value!r}")
-    if min_distance_m <= 0:
-        raise ValueError(f"walked: min_distance_m must be > 0, got {min_distance_m!r}")
-    return float(distance_m_total) >= float(min_distance_m)
+    distance = check_number("distance_m_total", distance_m_total, owner="walked")
+    return distance >= check_number(
+        "min_distance_m", min_distance_m, 0.0, low_open=True, owner="walked"
+    )
 
 
 def forward_progress(start: Pose, end: Pose) -> float:
@@ -257,7 +272,8 @@ class HexapodReadout:
             self._toes,
         )
         sizes = [part.size for part in self._parts]
-        expected = [24, 24, 18, 3, 1, 6, TOE_TORQUES.stop - TOE_FORCES.start]
+        layout = (*list(OBSERVATION_PARTS.values())[:6], slice(TOE_FORCES.start, TOE_TORQUES.stop))
+        expected = [part.stop - part.start for part in layout]
         if sizes != expected:
             raise ValueError(f"hexapod.xml: observation parts of sizes {sizes}, not {expected}")
         self._xpos, self._xmat = data.xpos[torso], data.xmat[torso]
@@ -320,7 +336,7 @@ class HexapodPhysics(dm_mujoco.Physics):
 
 
 class HexapodTask(base.Task):
-    """Walk forward: reward ``v + s - alpha * sum(a^2)``; the episode ends when it falls.
+    """Walk forward: reward ``w_f * v + s - alpha * sum(a^2)``; the episode ends when it falls.
 
     ``v`` is the step's :func:`forward_progress` over the control step, from the torso pose
     recorded in :meth:`before_step`.
@@ -330,6 +346,8 @@ class HexapodTask(base.Task):
         upright_threshold: fallen below this uprightness, in ``[-1, 1)``.
         reset_noise_scale: half-width of the uniform jitter of the starting hinges, ``>= 0``.
         random_initial_yaw: start facing a yaw drawn from ``U(0, 2 pi)``.
+        forward_reward_weight: weight of the forward velocity in the reward, ``>= 0``.
+        survive_reward: reward per step while not fallen, ``>= 0``.
         random: as for ``base.Task`` (a ``RandomState``, a seed or ``None``).
 
     Raises:
@@ -342,18 +360,22 @@ class HexapodTask(base.Task):
         upright_threshold: float = 0.5,
         reset_noise_scale: float = 0.05,
         random_initial_yaw: bool = False,
+        forward_reward_weight: float = 1.0,
+        survive_reward: float = 1.0,
         random=None,
     ):
-        if not isinstance(random_initial_yaw, bool):
-            raise ValueError(
-                f"Hexapod-v0: random_initial_yaw must be a bool, got {random_initial_yaw!r}"
-            )
-        self.random_initial_yaw = random_initial_yaw
-        self.alpha = _number_in("alpha", alpha, 0.0, 1.0)
-        self.upright_threshold = _number_in(
-            "upright_threshold", upright_threshold, -1.0, 1.0, high_open=True
+        self.alpha = check_number("alpha", alpha, 0.0, 1.0, owner=_NAME)
+        self.upright_threshold = check_number(
+            "upright_threshold", upright_threshold, -1.0, 1.0, high_open=True, owner=_NAME
         )
-        self.reset_noise_scale = _number_in("reset_noise_scale", reset_noise_scale, 0.0, math.inf)
+        self.reset_noise_scale = check_number(
+            "reset_noise_scale", reset_noise_scale, 0.0, owner=_NAME
+        )
+        self.random_initial_yaw = check_bool("random_initial_yaw", random_initial_yaw, owner=_NAME)
+        self.forward_reward_weight = check_number(
+            "forward_reward_weight", forward_reward_weight, 0.0, owner=_NAME
+        )
+        self.survive_reward = check_number("survive_reward", survive_reward, 0.0, owner=_NAME)
         self._start_pose: Pose = (0.0, 0.0, 1.0, 0.0)
         super().__init__(random=random)
 
@@ -397,8 +419,8 @@ class HexapodTask(base.Task):
         """The reward's terms from the step's forward velocity (m/s), its fall and the control
         applied, in the order of :data:`REWARD_TERMS`; the reward is their sum."""
         return {
-            "forward": velocity,
-            "survive": 0.0 if fallen else 1.0,
+            "forward": self.forward_reward_weight * velocity,
+            "survive": 0.0 if fallen else self.survive_reward,
             "energy": -self.alpha * float(ctrl @ ctrl),
         }
 
@@ -418,21 +440,14 @@ class HexapodTask(base.Task):
         return 0.0 if self.is_fallen(physics.readout.upright()) else None
 
 
-def load_dm_env(
-    alpha: float = 0.0,
-    upright_threshold: float = 0.5,
-    reset_noise_scale: float = 0.05,
-    random_initial_yaw: bool = False,
-    random=None,
-) -> control.Environment:
+def load_dm_env(random=None, **task_kwargs) -> control.Environment:
     """The task as a dm_control ``control.Environment`` (dm_env API, 1000 steps of 0.02 s).
 
-    dm_control raises ``PhysicsError`` on a blow-up; :class:`HexapodEnv` truncates instead.
+    ``random`` and ``task_kwargs`` are :class:`HexapodTask`'s. dm_control raises
+    ``PhysicsError`` on a blow-up; :class:`HexapodEnv` truncates instead.
     """
     physics = HexapodPhysics.from_xml_path(str(MODEL_PATH))
-    task = HexapodTask(
-        alpha, upright_threshold, reset_noise_scale, random_initial_yaw, random=random
-    )
+    task = _task(task_kwargs, random)
     time_limit = 1000 * N_SUBSTEPS * physics.model.opt.timestep
     return control.Environment(physics, task, time_limit=time_limit, n_sub_steps=N_SUBSTEPS)
 
@@ -447,26 +462,21 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
 
     def __init__(
         self,
-        alpha: float = 0.0,
-        upright_threshold: float = 0.5,
-        reset_noise_scale: float = 0.05,
-        random_initial_yaw: bool = False,
         render_mode: str | None = None,
         width: int = 640,
         height: int = 480,
+        **task_kwargs,
     ):
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"Hexapod-v0: render_mode must be None or one of "
-                f"{self.metadata['render_modes']}, got {render_mode!r}"
-            )
-        for name, value in (("width", width), ("height", height)):
-            if not isinstance(value, int) or isinstance(value, bool) or value < 1:
-                raise ValueError(f"Hexapod-v0: {name} must be a positive int, got {value!r}")
-        self.task = HexapodTask(alpha, upright_threshold, reset_noise_scale, random_initial_yaw)
+        """``task_kwargs``: :class:`HexapodTask`'s (``alpha`` ... ``survive_reward``, module
+        docstring, Arguments)."""
+        modes = (None, *self.metadata["render_modes"])
+        self.render_mode = check_choice("render_mode", render_mode, modes, owner=_NAME)
+        self._frame_size = (
+            check_int("height", height, owner=_NAME),
+            check_int("width", width, owner=_NAME),
+        )
+        self.task = _task(task_kwargs)
         self.physics = HexapodPhysics.from_xml_path(str(MODEL_PATH))
-        self.render_mode = render_mode
-        self._frame_size = (height, width)
         self._total_mass = self.physics.total_mass()
         gear = self.physics.model.actuator_gear[:, 0]
         self.action_space = spaces.Box(-1.0, 1.0, (len(ACTUATED_JOINTS),), np.float32)
@@ -557,21 +567,12 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
         self._bind()
 
 
-def _is_finite_number(value) -> bool:
-    numeric = isinstance(value, int | float | np.number) and not isinstance(value, bool)
-    return numeric and math.isfinite(value)
-
-
-def _number_in(name: str, value, low: float, high: float, *, high_open: bool = False) -> float:
-    """``value`` as a float, checked to lie in ``[low, high]`` (or ``[low, high)``)."""
-    finite = _is_finite_number(value)
-    in_range = finite and low <= value and (value < high if high_open else value <= high)
-    if not in_range:
-        bracket = ")" if high_open else "]"
-        raise ValueError(
-            f"Hexapod-v0: {name} must be a finite number in [{low}, {high}{bracket}, got {value!r}"
-        )
-    return float(value)
+def _task(kwargs: dict, random=None) -> HexapodTask:
+    """:class:`HexapodTask` from env kwargs; an unknown kwarg is a ``ValueError`` naming it."""
+    unknown = set(kwargs) - (set(inspect.signature(HexapodTask).parameters) - {"random"})
+    if unknown:
+        raise ValueError(f"{_NAME}: unknown kwarg(s) {sorted(unknown)}")
+    return HexapodTask(**kwargs, random=random)
 
 
 def _span(addresses: list[int]) -> slice:

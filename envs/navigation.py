@@ -11,8 +11,8 @@ Description
     control step with a collision check at every substep (no tunnelling through thin walls),
     and lidar ranges from exact ray casting against the world's polygons. The inner loops are
     compiled with numba (``_nav_kernels.py``); worlds are data files (``worlds/*.json``, format
-    in ``_nav_world.py``), and users can pass their own. The robot, lidar, reward and curriculum
-    numbers below are those of the project spec (``envs.md``, section 1), which follows Tang et
+    in ``_nav_world.py``), and users can pass their own; ``_nav_render.py`` draws them. The
+    robot, lidar, reward and curriculum numbers below are this benchmark's design after Tang et
     al.; the room layouts are this project's drawing of the paper's stage descriptions.
 
     Worlds: four 12 x 12 m training rooms (interior x, y in ``[-6, 6]``, 1 m thick walls):
@@ -133,7 +133,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 
 import gymnasium as gym
 import numpy as np
@@ -143,7 +143,16 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from . import _nav_kernels as k
-from ._common import env_name, validate_action
+from ._common import (
+    check_bool,
+    check_choice,
+    check_int,
+    check_number,
+    env_name,
+    is_int,
+    validate_action,
+)
+from ._nav_render import Renderer
 from ._nav_world import World, load_world
 
 STAGES = ("stage1", "stage2", "stage3", "stage4")
@@ -156,6 +165,7 @@ BEAM_ANGLES_DEG = 85.0 - 10.0 * np.arange(k.N_BEAMS)
 ROBOT_RADIUS = 0.18
 
 WorldSpec = str | os.PathLike | Mapping
+_NAME = "MaplessNav"
 
 OBS_LOW = np.array([-math.pi, 0.0, 0.0, -k.OMEGA_MAX] + [0.0] * k.N_BEAMS, dtype=np.float32)
 OBS_HIGH = np.array([math.pi, 1.0, k.V_MAX, k.OMEGA_MAX] + [1.0] * k.N_BEAMS, dtype=np.float32)
@@ -184,16 +194,14 @@ class NavParams:
 
     def __post_init__(self):
         for name in ("goal_reward", "collision_reward", "progress_reward_weight"):
-            _finite(name, getattr(self, name))
-        for name in ("goal_radius", "lidar_max_range"):
-            _positive(name, getattr(self, name))
+            check_number(name, getattr(self, name), owner=_NAME)
+        positive = ["goal_radius", "lidar_max_range"]
         if self.collision_distance is not None:
-            _positive("collision_distance", self.collision_distance)
-        if not isinstance(self.lidar_noise, bool | np.bool_):
-            raise ValueError(f"lidar_noise must be a bool, got {self.lidar_noise!r}")
-        _finite("lidar_noise_std", self.lidar_noise_std)
-        if self.lidar_noise_std < 0:
-            raise ValueError(f"lidar_noise_std must be >= 0, got {self.lidar_noise_std}")
+            positive.append("collision_distance")
+        for name in positive:
+            check_number(name, getattr(self, name), 0.0, low_open=True, owner=_NAME)
+        check_bool("lidar_noise", self.lidar_noise, owner=_NAME)
+        check_number("lidar_noise_std", self.lidar_noise_std, 0.0, owner=_NAME)
 
     def array(self) -> np.ndarray:
         """The kernel's ``params`` vector."""
@@ -206,22 +214,15 @@ class NavParams:
         return values
 
 
-def _finite(name: str, value) -> None:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.number):
-        raise ValueError(f"{name} must be a number, got {value!r}")
-    if not math.isfinite(value):
-        raise ValueError(f"{name} must be finite, got {value!r}")
-
-
-def _positive(name: str, value) -> None:
-    _finite(name, value)
-    if value <= 0:
-        raise ValueError(f"{name} must be > 0, got {value!r}")
+_PER_STAGE = ("stage_episodes", "base_step_limits", "step_limit_growth")
 
 
 @dataclass(frozen=True)
 class Curriculum:
-    """Stage order, episodes per stage and the growing step limits (module docstring)."""
+    """Stage order, episodes per stage and the growing step limits (module docstring).
+
+    Its fields are the curriculum envs' kwargs, with their defaults.
+    """
 
     stages: tuple = STAGES
     stage_episodes: tuple = STAGE_EPISODES
@@ -230,32 +231,37 @@ class Curriculum:
     max_step_limit: int = MAX_STEP_LIMIT
 
     @classmethod
-    def from_kwargs(cls, stages, stage_episodes, base_step_limits, step_limit_growth, limit):
-        """Build from the env kwargs (any sequences), checking them."""
+    def pop_from(cls, kwargs: dict) -> Curriculum:
+        """Take the curriculum's kwargs (any sequences) out of an env's ``kwargs``, checked;
+        the ones not given keep the defaults."""
+        given = {f.name: kwargs.pop(f.name) for f in fields(cls) if f.name in kwargs}
+        stages = given.get("stages", STAGES)
         if isinstance(stages, str | os.PathLike | Mapping) or not isinstance(stages, Sequence):
-            raise ValueError(f"stages must be a non-empty sequence of worlds, got {stages!r}")
-        sequences = (stages, stage_episodes, base_step_limits, step_limit_growth)
-        for name, values in zip(
-            ("stage_episodes", "base_step_limits", "step_limit_growth"), sequences[1:], strict=True
-        ):
-            if not isinstance(values, Sequence | np.ndarray):
-                raise ValueError(f"{name} must be a sequence, got {values!r}")
-        return cls(*(tuple(values) for values in sequences), limit)
+            raise ValueError(
+                f"{_NAME}: stages must be a non-empty sequence of worlds, got {stages!r}"
+            )
+        given["stages"] = tuple(stages)
+        for name in _PER_STAGE:
+            if name in given:
+                if not isinstance(given[name], Sequence | np.ndarray):
+                    raise ValueError(f"{_NAME}: {name} must be a sequence, got {given[name]!r}")
+                given[name] = tuple(given[name])
+        return cls(**given)
 
     def __post_init__(self):
         if not len(self.stages):
-            raise ValueError("stages must be a non-empty sequence of worlds, got ()")
-        for name in ("stage_episodes", "base_step_limits", "step_limit_growth"):
+            raise ValueError(f"{_NAME}: stages must be a non-empty sequence of worlds, got ()")
+        for name in _PER_STAGE:
             values = getattr(self, name)
             if len(values) != len(self.stages):
                 raise ValueError(
-                    f"{name} needs one value per stage ({len(self.stages)}), got {values!r}"
+                    f"{_NAME}: {name} needs one value per stage ({len(self.stages)}), "
+                    f"got {values!r}"
                 )
             minimum = 0 if name == "step_limit_growth" else 1
-            if not all(_is_int(v) and v >= minimum for v in values):
-                raise ValueError(f"{name} must hold integers >= {minimum}, got {values!r}")
-        if not _is_int(self.max_step_limit) or self.max_step_limit < 1:
-            raise ValueError(f"max_step_limit must be an integer >= 1, got {self.max_step_limit!r}")
+            if not all(is_int(v) and v >= minimum for v in values):
+                raise ValueError(f"{_NAME}: {name} must hold integers >= {minimum}, got {values!r}")
+        check_int("max_step_limit", self.max_step_limit, owner=_NAME)
 
     def schedule(self, episode: int) -> tuple[int, int]:
         """``(stage index, step limit)`` of the curriculum's ``episode``-th episode (from 0)."""
@@ -264,10 +270,6 @@ class Curriculum:
         in_stage = episode - int(ends[stage] - self.stage_episodes[stage])
         limit = self.base_step_limits[stage] + self.step_limit_growth[stage] * in_stage
         return stage, min(self.max_step_limit, limit)
-
-
-def _is_int(value) -> bool:
-    return isinstance(value, int | np.integer) and not isinstance(value, bool)
 
 
 class _Simulator:
@@ -384,57 +386,63 @@ class _Simulator:
         k.step_batch(self.action, self.skip, *self._kernel_args(), self.terms, self.flags)
 
     def info(self, i: int, clipped: int) -> dict:
-        """The info dict of robot ``i`` (see the module docstring)."""
-        fs = self.fs[i]
-        terms = self.terms[i].tolist()
-        info = {
-            "is_success": bool(self.flags[i, k.SUCCESS]),
-            "collision": bool(self.flags[i, k.COLLIDED]),
-            "scan_m": self.scan[i].copy(),
-            "pose": fs[k.X : k.YAW + 1].copy(),
-            "goal": fs[k.GOAL_X : k.GOAL_Y + 1].copy(),
-            "distance_to_goal": float(fs[k.D_GOAL]),
-            "path_m": float(fs[k.PATH]),
-            "clipped_actions": clipped,
-            "reward_terms": {
-                "goal": terms[k.TERM_GOAL],
-                "collision": terms[k.TERM_COLLISION],
-                "progress": terms[k.TERM_PROGRESS],
-            },
-        }
-        if self.curriculum is not None:
-            info["stage"] = int(self.stage[i]) + 1
-            info["step_limit"] = int(self.ist[i, k.STEP_LIMIT])
-        if self.has_pairs:
-            info["pair"] = int(self.pair[i])
-        return info
+        """The info dict of robot ``i`` (see the module docstring): Python scalars and arrays."""
+        return _single(self._info_fields(i, clipped))
 
     def batch_info(self, clipped: np.ndarray) -> dict:
         """Infos of all robots as arrays with ``_key`` masks (``SyncVectorEnv``'s layout)."""
-        fs = self.fs
-        n = len(fs)
-        terms = {
-            "goal": self.terms[:, k.TERM_GOAL].copy(),
-            "collision": self.terms[:, k.TERM_COLLISION].copy(),
-            "progress": self.terms[:, k.TERM_PROGRESS].copy(),
-        }
+        n = len(self.fs)
+        info = _copied(self._info_fields(slice(None), clipped))
+        info["reward_terms"] = _with_masks(info["reward_terms"], n)
+        return _with_masks(info, n)
+
+    def _info_fields(self, rows: int | slice, clipped: int | np.ndarray) -> dict:
+        """The info entries, in the documented key order, of robot ``rows`` (an index: NumPy
+        scalars and views) or robots ``rows`` (a slice: views with one row per robot), with
+        their clipped action counts."""
+        fs, terms, flags = self.fs[rows], self.terms[rows], self.flags[rows]
         info = {
-            "is_success": self.flags[:, k.SUCCESS].copy(),
-            "collision": self.flags[:, k.COLLIDED].copy(),
-            "scan_m": self.scan.copy(),
-            "pose": fs[:, k.X : k.YAW + 1].copy(),
-            "goal": fs[:, k.GOAL_X : k.GOAL_Y + 1].copy(),
-            "distance_to_goal": fs[:, k.D_GOAL].copy(),
-            "path_m": fs[:, k.PATH].copy(),
+            "is_success": flags[..., k.SUCCESS],
+            "collision": flags[..., k.COLLIDED],
+            "scan_m": self.scan[rows],
+            "pose": fs[..., k.X : k.YAW + 1],
+            "goal": fs[..., k.GOAL_X : k.GOAL_Y + 1],
+            "distance_to_goal": fs[..., k.D_GOAL],
+            "path_m": fs[..., k.PATH],
             "clipped_actions": clipped,
-            "reward_terms": _with_masks(terms, n),
+            "reward_terms": {
+                "goal": terms[..., k.TERM_GOAL],
+                "collision": terms[..., k.TERM_COLLISION],
+                "progress": terms[..., k.TERM_PROGRESS],
+            },
         }
         if self.curriculum is not None:
-            info["stage"] = self.stage + 1
-            info["step_limit"] = self.ist[:, k.STEP_LIMIT].copy()
+            info["stage"] = self.stage[rows] + 1
+            info["step_limit"] = self.ist[rows, k.STEP_LIMIT]
         if self.has_pairs:
-            info["pair"] = self.pair.copy()
-        return _with_masks(info, n)
+            info["pair"] = self.pair[rows]
+        return info
+
+
+def _single(fields: dict) -> dict:
+    """One robot's :meth:`_Simulator._info_fields` as the single env's info: NumPy scalars as
+    Python values, vectors copied."""
+    info = {}
+    for key, value in fields.items():
+        if type(value) is dict:
+            info[key] = _single(value)
+        elif type(value) is int:
+            info[key] = value
+        else:
+            info[key] = value.copy() if value.ndim else value.item()
+    return info
+
+
+def _copied(fields: dict) -> dict:
+    return {
+        key: _copied(value) if isinstance(value, dict) else value.copy()
+        for key, value in fields.items()
+    }
 
 
 def _with_masks(info: dict, n: int) -> dict:
@@ -446,7 +454,7 @@ def _with_masks(info: dict, n: int) -> dict:
 
 
 def _index_option(value, name: str, size: int | None) -> int:
-    if not _is_int(value) or value < 0 or (size is not None and value >= size):
+    if not is_int(value) or value < 0 or (size is not None and value >= size):
         allowed = "an integer >= 0" if size is None else f"an integer in [0, {size})"
         raise ValueError(f"reset option {name!r} must be {allowed}, got {value!r}")
     return int(value)
@@ -488,7 +496,7 @@ class MaplessNavEnv(gym.Env):
         self.render_mode = render_mode
         self._render_size = render_size
         self._sim = _Simulator(worlds, params, 1, curriculum, None)
-        self._renderers: dict[int, _Renderer] = {}
+        self._renderers: dict[int, Renderer] = {}
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         plan = self._sim.plan(0, _check_options(options, env_name(self)), seed is not None)
@@ -521,21 +529,10 @@ class MaplessNavEnv(gym.Env):
 class MaplessNavCurriculumEnv(MaplessNavEnv):
     """Mapless navigation through the training stages in order, with growing step limits."""
 
-    def __init__(
-        self,
-        *,
-        stages: Sequence[WorldSpec] = STAGES,
-        stage_episodes: Sequence[int] = STAGE_EPISODES,
-        base_step_limits: Sequence[int] = STAGE_STEP_LIMITS,
-        step_limit_growth: Sequence[int] = STEP_LIMIT_GROWTH,
-        max_step_limit: int = MAX_STEP_LIMIT,
-        render_mode: str | None = None,
-        render_size: int = 480,
-        **kwargs,
-    ):
-        curriculum = Curriculum.from_kwargs(
-            stages, stage_episodes, base_step_limits, step_limit_growth, max_step_limit
-        )
+    def __init__(self, *, render_mode: str | None = None, render_size: int = 480, **kwargs):
+        """``kwargs``: the curriculum's (the fields of :class:`Curriculum`) and the reward,
+        collision and lidar kwargs of :class:`MaplessNavEnv` (module docstring, Arguments)."""
+        curriculum = Curriculum.pop_from(kwargs)
         worlds = [load_world(stage) for stage in curriculum.stages]
         self._setup(worlds, _params(kwargs), curriculum, render_mode, render_size)
 
@@ -548,12 +545,8 @@ def _params(kwargs: dict) -> NavParams:
 
 
 def _check_render(render_mode, render_size, metadata) -> None:
-    if render_mode is not None and render_mode not in metadata["render_modes"]:
-        raise ValueError(
-            f"render_mode must be None or one of {metadata['render_modes']}, got {render_mode!r}"
-        )
-    if not _is_int(render_size) or render_size < 64:
-        raise ValueError(f"render_size must be an integer >= 64, got {render_size!r}")
+    check_choice("render_mode", render_mode, (None, *metadata["render_modes"]), owner=_NAME)
+    check_int("render_size", render_size, 64, owner=_NAME)
 
 
 class MaplessNavVectorEnv(VectorEnv):
@@ -598,14 +591,9 @@ class MaplessNavVectorEnv(VectorEnv):
         render_mode,
         render_size,
     ) -> None:
-        if not _is_int(num_envs) or num_envs < 1:
-            raise ValueError(f"num_envs must be an integer >= 1, got {num_envs!r}")
-        if max_episode_steps is not None and (
-            not _is_int(max_episode_steps) or max_episode_steps < 1
-        ):
-            raise ValueError(
-                f"max_episode_steps must be None or an integer >= 1, got {max_episode_steps!r}"
-            )
+        check_int("num_envs", num_envs, owner=_NAME)
+        if max_episode_steps is not None:
+            check_int("max_episode_steps", max_episode_steps, owner=_NAME)
         try:
             mode = AutoresetMode(autoreset_mode)
         except ValueError:
@@ -626,7 +614,7 @@ class MaplessNavVectorEnv(VectorEnv):
         self._rngs: list[np.random.Generator | None] = [None] * self.num_envs
         self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
         self._clipped = np.zeros(self.num_envs, dtype=np.int64)
-        self._renderers: dict[int, _Renderer] = {}
+        self._renderers: dict[int, Renderer] = {}
 
     @property
     def np_random(self) -> tuple[np.random.Generator, ...]:
@@ -671,7 +659,7 @@ class MaplessNavVectorEnv(VectorEnv):
     def _seeds(self, seed, name: str) -> list:
         if seed is None:
             return [None] * self.num_envs
-        if _is_int(seed):
+        if is_int(seed):
             return [int(seed) + i for i in range(self.num_envs)]
         seeds = list(seed)
         if len(seeds) != self.num_envs:
@@ -784,20 +772,14 @@ class MaplessNavCurriculumVectorEnv(MaplessNavVectorEnv):
         self,
         num_envs: int,
         *,
-        stages: Sequence[WorldSpec] = STAGES,
-        stage_episodes: Sequence[int] = STAGE_EPISODES,
-        base_step_limits: Sequence[int] = STAGE_STEP_LIMITS,
-        step_limit_growth: Sequence[int] = STEP_LIMIT_GROWTH,
-        max_step_limit: int = MAX_STEP_LIMIT,
         max_episode_steps: int | None = None,
         autoreset_mode: AutoresetMode | str = AutoresetMode.NEXT_STEP,
         render_mode: str | None = None,
         render_size: int = 480,
         **kwargs,
     ):
-        curriculum = Curriculum.from_kwargs(
-            stages, stage_episodes, base_step_limits, step_limit_growth, max_step_limit
-        )
+        """``kwargs`` as for :class:`MaplessNavCurriculumEnv`."""
+        curriculum = Curriculum.pop_from(kwargs)
         self._setup(
             num_envs,
             [load_world(stage) for stage in curriculum.stages],
@@ -811,98 +793,11 @@ class MaplessNavCurriculumVectorEnv(MaplessNavVectorEnv):
 
 
 def _render_robot(sim: _Simulator, i: int, renderers: dict, size: int) -> np.ndarray:
+    """Robot ``i``'s frame, from the renderer of its world (made on first use)."""
     stage = int(sim.stage[i])
     if stage not in renderers:
-        renderers[stage] = _Renderer(sim.worlds[stage], size)
+        renderers[stage] = Renderer(sim.worlds[stage], size, ROBOT_RADIUS, BEAM_ANGLES_DEG)
     fs = sim.fs[i]
     return renderers[stage].frame(
         fs[k.X : k.YAW + 1], fs[k.GOAL_X : k.GOAL_Y + 1], sim.scan[i], sim.params.goal_radius
     )
-
-
-class _Renderer:
-    """Top-down rgb image of a world: walls, obstacles, goal, robot, heading and lidar rays."""
-
-    FLOOR = (236, 236, 232)
-    WALL = (60, 60, 66)
-    OBSTACLE = (150, 112, 76)
-    GOAL = (40, 170, 60)
-    ROBOT = (40, 90, 200)
-    RAY = (250, 150, 30)
-    HIT = (220, 30, 30)
-
-    def __init__(self, world: World, size: int):
-        xmin, ymin, xmax, ymax = world.bounds
-        self.size = size
-        self.scale = (size - 8) / max(xmax - xmin, ymax - ymin)
-        self.origin = np.array(
-            [
-                xmin - (size / self.scale - (xmax - xmin)) / 2,
-                ymax + (size / self.scale - (ymax - ymin)) / 2,
-            ]
-        )
-        image = np.empty((size, size, 3), dtype=np.uint8)
-        image[:] = self.FLOOR
-        for polygons, colour in ((world.walls, self.WALL), (world.obstacles, self.OBSTACLE)):
-            for poly in polygons:
-                self._fill_polygon(image, poly, colour)
-        self.background = image
-
-    def to_pixels(self, points: np.ndarray) -> np.ndarray:
-        """World ``(..., 2)`` points to (column, row) pixel coordinates."""
-        return np.stack(
-            [
-                (points[..., 0] - self.origin[0]) * self.scale,
-                (self.origin[1] - points[..., 1]) * self.scale,
-            ],
-            axis=-1,
-        )
-
-    def _fill_polygon(self, image: np.ndarray, poly: np.ndarray, colour) -> None:
-        px = self.to_pixels(poly)
-        c0, r0 = np.floor(px.min(axis=0)).astype(int).clip(0, self.size)
-        c1, r1 = np.ceil(px.max(axis=0)).astype(int).clip(0, self.size)
-        cols, rows = np.meshgrid(np.arange(c0, c1) + 0.5, np.arange(r0, r1) + 0.5)
-        inside = np.zeros(cols.shape, dtype=bool)
-        for (xa, ya), (xb, yb) in zip(px, np.roll(px, -1, axis=0), strict=True):
-            if ya == yb:
-                continue
-            crosses = (ya > rows) != (yb > rows)
-            x_at = xa + (rows - ya) * (xb - xa) / (yb - ya)
-            inside ^= crosses & (cols < x_at)
-        image[r0:r1, c0:c1][inside] = colour
-
-    def _disc(self, image, centre, radius_m, colour, ring: bool = False) -> None:
-        c, r = self.to_pixels(np.asarray(centre))
-        radius = max(radius_m * self.scale, 1.5)
-        c0, r0 = max(int(c - radius - 1), 0), max(int(r - radius - 1), 0)
-        c1, r1 = min(int(c + radius + 2), self.size), min(int(r + radius + 2), self.size)
-        cols, rows = np.meshgrid(np.arange(c0, c1) + 0.5, np.arange(r0, r1) + 0.5)
-        dist = np.hypot(cols - c, rows - r)
-        mask = np.abs(dist - radius) < 1.0 if ring else dist <= radius
-        image[r0:r1, c0:c1][mask] = colour
-
-    def _lines(self, image, start: np.ndarray, ends: np.ndarray, colour) -> None:
-        p0 = self.to_pixels(start)
-        p1 = self.to_pixels(ends)
-        n = int(np.ceil(np.max(np.hypot(*(p1 - p0).T)))) * 2 + 2
-        t = np.linspace(0.0, 1.0, n)[None, :, None]
-        points = np.floor(p0 + t * (p1 - p0)[:, None, :]).astype(int).reshape(-1, 2)
-        keep = np.all((points >= 0) & (points < self.size), axis=1)
-        image[points[keep, 1], points[keep, 0]] = colour
-
-    def frame(self, pose, goal, scan, goal_radius) -> np.ndarray:
-        """The image for one robot state."""
-        image = self.background.copy()
-        x, y, yaw = pose
-        angles = yaw + np.radians(BEAM_ANGLES_DEG)
-        hits = np.column_stack([x + scan * np.cos(angles), y + scan * np.sin(angles)])
-        self._disc(image, goal, goal_radius, self.GOAL, ring=True)
-        self._disc(image, goal, 0.12, self.GOAL)
-        self._lines(image, np.array([x, y]), hits, self.RAY)
-        for hit in hits:
-            self._disc(image, hit, 0.04, self.HIT)
-        self._disc(image, (x, y), ROBOT_RADIUS, self.ROBOT)
-        tip = np.array([[x + ROBOT_RADIUS * math.cos(yaw), y + ROBOT_RADIUS * math.sin(yaw)]])
-        self._lines(image, np.array([x, y]), tip, (255, 255, 255))
-        return image

@@ -1,8 +1,8 @@
 <!--
-  Hexapod of SnnBench/Hexapod-v0 (the spec is the docstring of envs/hexapod.py).
+  Hexapod of SnnBench/Hexapod-v0 (the env's contract is the docstring of envs/hexapod.py).
 
-  A 0.6 x 0.24 x 0.08 m torso with six legs, 3.9 kg in all (torso 2.4 kg, each leg 0.25 kg),
-  the scale of the feasibility model in shared/spec/envs.md. Each leg, from the torso out:
+  A 0.6 x 0.24 x 0.08 m torso with six legs, 3.9 kg in all (torso 2.4 kg, each leg 0.25 kg).
+  Each leg, from the torso out:
     shoulder yaw (hinge, +: foot forward), shoulder pitch (hinge, +: foot down),
     elbow (hinge, +: foot inward), wrist (passive spring slide along the shin, +: foot retracts).
   Every leg frame has its x axis pointing away from the torso, so the joint signs above hold

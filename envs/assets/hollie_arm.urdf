@@ -1,7 +1,7 @@
 <?xml version="1.0"?>
 <!--
   A 6-DoF arm with HoLLiE-like kinematics, written for snn-bench (envs/arm_reach.py).
-  Lengths from shared/spec/envs.md section 2: the base frame is the mounting plate (placed
+  Lengths of the public NRP HoLLiE model: the base frame is the mounting plate (placed
   1.00 m above the floor by the env), the shoulder is 0.11 m above it (1.11 m), the upper arm
   is 0.35 m, forearm + wrist + hand to the effector frame 0.565 m (0.15 + 0.25 + 0.065 + 0.10).
   With all joints at 0 the arm points straight up. Joint 2 turns about -y and joint 3 about +y,

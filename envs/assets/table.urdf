@@ -3,8 +3,8 @@
   The table and floor of the arm-reach env (envs/arm_reach.py), in world coordinates (load at
   the origin with a fixed base). The arm's base plate sits at (0, 0, 1.00) on a bracket at the
   table's near edge (x = 0.10); the table top, 0.80 m deep and 1.20 m wide, spans
-  x in [0.10, 0.90], y in [-0.60, 0.60] with its upper face at z = 1.10 m
-  (shared/spec/envs.md section 2). The top slab and the four legs are the collision geometry the
+  x in [0.10, 0.90], y in [-0.60, 0.60] with its upper face at z = 1.10 m.
+  The top slab and the four legs are the collision geometry the
   env checks the arm against; the bracket and the floor are drawn only. One fixed link: its
   mass is irrelevant (a fixed base never moves), its inertia that of the slab.
 -->

@@ -1,8 +1,8 @@
 """Speed of ``SnnBench/Hexapod-v0``'s ``env.step`` against the raw physics it runs.
 
-Target (shared/spec/quality.md): ``env.step`` of the env as ``gym.make`` returns it takes at
-most 1.3 x the time of its 4 raw ``mujoco.mj_step`` calls on the same model (Gymnasium's
-Ant-v5 is about 1.3 x; a dm_control-suite hexapod was measured at about 2.1 x).
+Target (the project's quality targets): ``env.step`` of the env as ``gym.make`` returns it
+takes at most 1.3 x the time of its 4 raw ``mujoco.mj_step`` calls on the same model
+(Gymnasium's Ant-v5 is about 1.3 x; a dm_control-suite hexapod was measured at about 2.1 x).
 
 Both sides run the same trajectory: 100 steps of the same seeded random actions from the env's
 reset state; the raw side writes each action into ``data.ctrl`` and calls

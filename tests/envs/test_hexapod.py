@@ -17,6 +17,7 @@ from snn_bench.envs.hexapod import (
     LEGS,
     N_SUBSTEPS,
     OBS_SIZE,
+    OBSERVATION_PARTS,
     WALKED_MIN_DISTANCE_M,
     HexapodEnv,
     load_dm_env,
@@ -104,13 +105,18 @@ def test_model_matches_the_spec():
     np.testing.assert_array_equal(model.jnt_stiffness[slides], 800.0)
 
 
-def test_fast_step_equals_the_dm_control_task():
-    """The Gymnasium env's raw-mjData loop gives the dm_control Task's observation and reward."""
-    env = HexapodEnv(alpha=0.4, reset_noise_scale=0.0)
-    dm_env = load_dm_env(alpha=0.4, reset_noise_scale=0.0)
+@pytest.mark.parametrize(
+    "weights", [{}, {"forward_reward_weight": 0.5, "survive_reward": 0.25}], ids=["default", "set"]
+)
+def test_fast_step_equals_the_dm_control_task(weights):
+    """The Gymnasium env's raw-mjData loop gives the dm_control Task's observation and reward,
+    bit for bit, with the default reward weights and with others."""
+    env = HexapodEnv(alpha=0.4, reset_noise_scale=0.0, **weights)
+    dm_env = load_dm_env(alpha=0.4, reset_noise_scale=0.0, **weights)
     obs, _ = env.reset(seed=0)
     step = dm_env.reset()
     parts = step.observation
+    assert list(parts) == list(OBSERVATION_PARTS)
     assert sum(v.size for v in parts.values()) == OBS_SIZE
     np.testing.assert_array_equal(np.concatenate(list(parts.values())).astype(np.float32), obs)
     for action in random_actions(40).astype(np.float32):
@@ -120,6 +126,34 @@ def test_fast_step_equals_the_dm_control_task():
         np.testing.assert_array_equal(flat, obs)
         assert step.reward == reward
         assert (step.discount == 0.0) == terminated
+
+
+def test_named_observation_parts_tile_the_documented_table():
+    starts = [part.start for part in OBSERVATION_PARTS.values()]
+    stops = [part.stop for part in OBSERVATION_PARTS.values()]
+    assert starts == [0, 24, 48, 66, 69, 70, 76, 94] and stops == [*starts[1:], OBS_SIZE]
+
+
+def test_reward_weights_scale_their_terms_only():
+    """``forward_reward_weight`` and ``survive_reward`` (Ant-v5 style) scale the forward and
+    survive terms; the physics, the observation and the info keys do not change."""
+    actions = [tripod_gait(t, 0.02) for t in range(40)]
+    plain, weighted = (
+        gym.make(ENV_ID, alpha=0.2),
+        gym.make(ENV_ID, alpha=0.2, forward_reward_weight=2.5, survive_reward=0.1),
+    )
+    for env in (plain, weighted):
+        env.reset(seed=4)
+    for action in actions:
+        obs, reward, _, _, info = plain.step(action)
+        obs_w, reward_w, _, _, info_w = weighted.step(action)
+        np.testing.assert_array_equal(obs, obs_w)
+        assert info_w["x_velocity"] == info["x_velocity"] == info["reward_terms"]["forward"]
+        terms, terms_w = info["reward_terms"], info_w["reward_terms"]
+        assert terms_w["forward"] == 2.5 * terms["forward"]
+        assert (terms["survive"], terms_w["survive"]) == (1.0, 0.1)
+        assert terms_w["energy"] == terms["energy"]
+        assert reward_w == sum(terms_w.values())
 
 
 def test_observation_layout_index_by_index():
@@ -386,6 +420,10 @@ def test_reward_terms_sum_exactly_and_alpha_scales_only_the_energy_term():
         ({"reset_noise_scale": -0.01}, "reset_noise_scale"),
         ({"reset_noise_scale": math.inf}, "reset_noise_scale"),
         ({"random_initial_yaw": 1}, "random_initial_yaw"),
+        ({"forward_reward_weight": -1.0}, "forward_reward_weight"),
+        ({"survive_reward": math.inf}, "survive_reward"),
+        ({"speed": 2.0}, "unknown kwarg"),
+        ({"random": 3}, "unknown kwarg"),
         ({"width": 0}, "width"),
         ({"height": 2.5}, "height"),
     ],

@@ -546,15 +546,15 @@ def test_missing_world_file_and_bad_yaml(tmp_path):
 @pytest.mark.parametrize(
     ("kwargs", "message"),
     [
-        ({"goal_radius": -1.0}, "goal_radius must be > 0"),
-        ({"collision_distance": 0.0}, "collision_distance must be > 0"),
-        ({"lidar_max_range": float("nan")}, "lidar_max_range must be finite"),
-        ({"goal_reward": "30"}, "goal_reward must be a number"),
+        ({"goal_radius": -1.0}, "MaplessNav: goal_radius must be a finite number > 0"),
+        ({"collision_distance": 0.0}, "collision_distance must be a finite number > 0"),
+        ({"lidar_max_range": float("nan")}, "lidar_max_range must be a finite number > 0"),
+        ({"goal_reward": "30"}, "goal_reward must be a finite number"),
         ({"lidar_noise": 1}, "lidar_noise must be a bool"),
-        ({"lidar_noise_std": -0.1}, "lidar_noise_std must be >= 0"),
+        ({"lidar_noise_std": -0.1}, "lidar_noise_std must be a finite number >= 0"),
         ({"world": 42}, "world must be one of"),
         ({"world": "stage9"}, "no such file"),
-        ({"render_mode": "ansi"}, "render_mode must be None or one of"),
+        ({"render_mode": "ansi"}, r"render_mode must be one of \[None, 'rgb_array'\]"),
         ({"speed": 2}, "unknown navigation kwarg"),
     ],
 )
