@@ -168,9 +168,11 @@ def _plan(args: argparse.Namespace) -> tuple[str, str, list]:
 
 
 def _with_steps(cell, steps: int):
+    """``cell`` trained for ``steps``; the budget name says so (``short-200000steps``), so that
+    the cell's leaderboard key differs from the budget's own step count."""
     from dataclasses import replace
 
-    return replace(cell, steps=steps)
+    return replace(cell, steps=steps, budget=f"{cell.budget}-{steps}steps")
 
 
 class _Display:

@@ -34,8 +34,9 @@ Scoring (after training), into ``metrics.json``
     (``snn_bench.quantize``) and the actor exported to NIR (``actor.nir``); and a small trace of
     one episode (``trace.json``, well under 1 MB): torso height and vertical velocity per step
     on the hexapod (the centre-of-mass phase portrait of Naya et al.'s Figs. 5-7), and for a
-    PopSAN actor the first two principal components of the raw (normalised) observations and of
-    the encoder's spike counts (Tang et al.'s Fig. 4).
+    PopSAN actor the first two principal components of the raw (normalised) observations, of the
+    spike counts of an untrained encoder of the same shape and of the trained encoder's (Naya et
+    al.'s Fig. 4).
 """
 
 from __future__ import annotations
@@ -64,7 +65,16 @@ from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 import snn_bench  # noqa: F401  (registers the env ids)
 
 from . import quantize
-from .agents import AGENTS, PopSanActor, RateSNN, SddpgActor, export_nir, policy_fn, save_model
+from .agents import (
+    AGENTS,
+    PopSanActor,
+    PopulationEncoder,
+    RateSNN,
+    SddpgActor,
+    export_nir,
+    policy_fn,
+    save_model,
+)
 from .evaluation import evaluate
 from .reference import PUBLISHED_AGENTS, MissingReference, load_published, reference_dir
 from .runs import PROGRESS_FILE, SKIPPED_FILE, json_safe, provenance, read_json, write_json
@@ -533,11 +543,27 @@ def trace(cell: Cell, scored: Scored, seed: int) -> dict[str, Any]:
     if height:
         out["com"] = {"height_m": height, "vertical_velocity_m_s": vz}
     if encoded:
+        raw = np.asarray(observations, dtype=np.float32)
         out["pca"] = {
-            "raw": _pca2(np.asarray(observations)),
+            "raw": _pca2(raw),
+            "untrained": _pca2(_untrained_spike_counts(scored.spiking.encoder, raw)),
             "encoded": _pca2(np.asarray(encoded[: len(observations)])),
         }
     return out
+
+
+def _untrained_spike_counts(encoder: PopulationEncoder, observations: np.ndarray) -> np.ndarray:
+    """Spike counts per neuron of a population encoder of ``encoder``'s shape at its initial
+    parameters (Tang et al.'s initialisation; Naya et al.'s Fig. 4(b)), one row per observation."""
+    fresh = PopulationEncoder(
+        encoder.obs_dim,
+        encoder.pop,
+        encoder.timesteps,
+        spikes=encoder.spikes,
+        threshold=encoder.threshold,
+    )
+    with torch.no_grad():
+        return fresh(torch.as_tensor(observations)).sum(0).numpy()
 
 
 def _pca2(data: np.ndarray) -> dict[str, Any]:

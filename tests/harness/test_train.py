@@ -144,7 +144,8 @@ def test_run_cell_writes_every_file_and_scores_the_hexapod(tmp_path, one_thread)
     assert config["hyperparameters"]["n_steps"] == 100
     trace = read_json(tmp_path / "trace.json")
     assert len(trace["com"]["height_m"]) == trace["steps"] > 0
-    assert len(trace["pca"]["raw"]["components"]) == trace["steps"]
+    for part in ("raw", "untrained", "encoded"):
+        assert len(trace["pca"][part]["components"]) == trace["steps"]
     assert (tmp_path / "trace.json").stat().st_size < 1_000_000
     assert metrics["peak_rss_mb"] > 0 and metrics["train_steps_per_s"] > 0
 
