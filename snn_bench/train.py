@@ -26,17 +26,18 @@ Checkpoints (``checkpoint_every`` steps)
 
 Scoring (after training), into ``metrics.json``
     The deterministic evaluation of :func:`snn_bench.evaluation.evaluate` over ``eval_episodes``
-    (seeds ``EVAL_SEED + i``; with the cell's ``eval_pairs``, episode ``i`` plays the world's
-    fixed start-goal pair ``i``), with the policy network's operations counted and priced on
-    every energy profile; for the hexapod, per episode the reward without the survival term
-    (Naya et al.'s Table 1 reports it) and whether it walked (``snn_bench.envs.hexapod.walked``
-    on the summed forward progress); for spiking agents the same evaluation with 8-bit weights
-    (``snn_bench.quantize``) and the actor exported to NIR (``actor.nir``); and a small trace of
-    one episode (``trace.json``, well under 1 MB): torso height and vertical velocity per step
-    on the hexapod (the centre-of-mass phase portrait of Naya et al.'s Figs. 5-7), and for a
-    PopSAN actor the first two principal components of the raw (normalised) observations, of the
-    spike counts of an untrained encoder of the same shape and of the trained encoder's (Naya et
-    al.'s Fig. 4).
+    (seeds ``EVAL_SEED + 1000 * seed + i``; with the cell's ``eval_pairs``, episode ``i`` plays
+    the world's fixed start-goal pair ``i``), with the policy network's operations counted and
+    priced on every energy profile; for the hexapod, per episode the reward without the survival
+    term (Naya et al.'s Table 1 reports it) and whether it walked
+    (``snn_bench.envs.hexapod.walked`` on the summed forward progress), the cost of transport
+    then over the episodes that walked; for spiking agents the same evaluation with 8-bit
+    weights (``snn_bench.quantize``) and the actor exported to NIR (``actor.nir``); and a small
+    trace of one episode (``trace.json``, well under 1 MB): torso height and vertical velocity
+    per step on the hexapod (the centre-of-mass phase portrait of Naya et al.'s Figs. 5-7), and
+    for a PopSAN actor the first two principal components of the raw (normalised) observations,
+    of the spike counts of an untrained encoder of the same shape and of the trained encoder's
+    (Naya et al.'s Fig. 4).
 """
 
 from __future__ import annotations
@@ -76,6 +77,7 @@ from .agents import (
     save_model,
 )
 from .evaluation import evaluate
+from .metrics import cot_summary
 from .reference import PUBLISHED_AGENTS, MissingReference, load_published, reference_dir
 from .runs import PROGRESS_FILE, SKIPPED_FILE, json_safe, provenance, read_json, write_json
 from .suites import Cell
@@ -491,6 +493,11 @@ def score(cell: Cell, scored: Scored, cell_dir: Path) -> dict[str, Any]:
         env.close()
     if env_id == "SnnBench/Hexapod-v0":
         result.update(_hexapod_scores(terms, result["reward"]["returns"]))
+        # CoT over the episodes that walked by the same rule (a crawl of millimetres has a
+        # positive distance and an enormous, meaningless CoT)
+        flags = result["walked"]["per_episode"]
+        cots = result["cot"]["per_episode"]
+        result["cot"] = cot_summary([c if w else None for c, w in zip(cots, flags, strict=True)])
     if scored.act_8bit is not None:
         env = EpisodeTerms(make_env(env_id, env_kwargs), cell.eval_pairs)
         try:

@@ -137,6 +137,11 @@ def test_run_cell_writes_every_file_and_scores_the_hexapod(tmp_path, one_thread)
     assert scores["walked"]["per_episode"] == [
         d >= scores["walked"]["min_distance_m"] for d in scores["walked"]["distance_m"]
     ]
+    walked = scores["walked"]["per_episode"]
+    assert scores["cot"]["walked"] == sum(walked)  # CoT only over episodes that walked
+    assert scores["cot"]["per_episode"] == [
+        c if w else None for c, w in zip(scores["cot"]["per_episode"], walked, strict=True)
+    ]
     assert scores["energy"]["loihi"] > 0 and scores["ops"]["synops"] > 0
     assert "reward_change" in scores["quantized_8bit"]
     config = read_json(tmp_path / "config.json")
