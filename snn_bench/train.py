@@ -645,7 +645,7 @@ def run_cell(cell_data: dict[str, Any], cell_dir: str) -> dict[str, Any] | None:
             "algorithm": algorithm,
             "spiking": spiking,
             "citation": citation,
-            "precision": hp.get("policy_kwargs", {}).get("precision", "fp32"),
+            "precision": _precision(hp),
             "steps": state["steps"],
             "episodes": state["episodes"],
             "train_wall_s": state["train_wall_s"],
@@ -663,6 +663,13 @@ def run_cell(cell_data: dict[str, Any], cell_dir: str) -> dict[str, Any] | None:
     write_progress(folder, state, cell, state["steps"], 0.0)
     write_json(folder / "metrics.json", metrics)
     return metrics
+
+
+def _precision(hyperparameters: dict[str, Any]) -> str:
+    """The arithmetic precision a cell trained its actor in: the ``precision`` override (or
+    policy keyword), ``"fp32"`` when none is set."""
+    policy_kwargs = hyperparameters.get("policy_kwargs") or {}
+    return str(hyperparameters.get("precision") or policy_kwargs.get("precision") or "fp32")
 
 
 def _plain(value: Any) -> Any:
