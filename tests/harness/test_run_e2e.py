@@ -57,6 +57,11 @@ def test_default_suite_at_smoke_budget_end_to_end(tmp_path):
     for cell in quick:
         assert cell.label in result.stdout
     assert str(run) in result.stdout
+    # not a terminal: the progress display is plain log lines, one per cell at least
+    progress = [line for line in result.stderr.splitlines() if line.startswith("[")]
+    for index, cell in enumerate(quick):
+        name = f"[{index + 1}/{len(quick)}] {cell.folder_name(index)}: finished"
+        assert any(line.startswith(name) for line in progress), name
     assert not Path("leaderboards/quick.json").exists() or "quick.json" not in result.stdout
 
 
