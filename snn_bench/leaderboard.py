@@ -500,6 +500,10 @@ def _render_command(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else files[0].parent
     markdown, page = render(files, out)
     print(f"wrote {markdown} and {page}")
+    if args.readme:
+        from .render import update_readme
+
+        print(f"updated the results section of {update_readme(args.readme, files)}")
     return 0
 
 
@@ -524,6 +528,11 @@ def build_parser() -> argparse.ArgumentParser:
         "files", nargs="*", help=f"leaderboard JSON files (default: {DEFAULT_DIR}/*.json)"
     )
     render.add_argument("--out", help="output folder (default: the first file's folder)")
+    render.add_argument(
+        "--readme",
+        metavar="PATH",
+        help="also write the tables between the results markers of PATH (e.g. README.md)",
+    )
     render.set_defaults(run=_render_command)
     check = commands.add_parser("validate", help="check leaderboard files against the schema")
     check.add_argument("files", nargs="+", help="leaderboard JSON files")

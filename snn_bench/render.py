@@ -142,6 +142,33 @@ def render(paths: Sequence[str | Path], out_dir: str | Path) -> tuple[Path, Path
     return markdown_path, html_path
 
 
+README_BEGIN = "<!-- results:begin (written by python -m snn_bench.leaderboard render --readme) -->"
+README_END = "<!-- results:end -->"
+
+
+def update_readme(readme: str | Path, paths: Sequence[str | Path]) -> Path:
+    """Replace the text between :data:`README_BEGIN` and :data:`README_END` in ``readme`` with
+    the Markdown tables of the leaderboard files ``paths`` (suites as ``###`` headings), so the
+    README's results are the render command's, never typed.
+
+    Raises:
+        LeaderboardError: a leaderboard file is missing or invalid, or ``readme`` lacks the
+            two markers (in this order).
+    """
+    readme = Path(readme)
+    text = readme.read_text()
+    begin, end = text.find(README_BEGIN), text.find(README_END)
+    if begin < 0 or end < begin:
+        raise leaderboard.LeaderboardError(
+            f"{readme}: needs the lines {README_BEGIN!r} and {README_END!r} (in this order)"
+        )
+    boards = [Board(Path(p), leaderboard.load(p)) for p in paths]
+    body = markdown(boards, level=2).split("\n", 1)[1].strip()  # the README has its own title
+    new = text[: begin + len(README_BEGIN)] + "\n" + body + "\n" + text[end:]
+    leaderboard.write_atomic(readme, new)
+    return readme
+
+
 # Tables ------------------------------------------------------------------------------------
 
 _MEASURED_HEADER = (
@@ -226,21 +253,23 @@ def _references(entries: Iterable[dict]) -> dict[str, int]:
     return refs
 
 
-def markdown(boards: Sequence[Board]) -> str:
-    """The Markdown page: per leaderboard file, its measured and its published rows."""
-    lines = ["# snn-bench leaderboards", ""]
+def markdown(boards: Sequence[Board], level: int = 1) -> str:
+    """The Markdown page: per leaderboard file, its measured and its published rows; its title
+    is a heading of ``level`` (``#`` for 1), the suites one level below, their parts two."""
+    h1, h2, h3 = ("#" * (level + i) for i in range(3))
+    lines = [f"{h1} snn-bench leaderboards", ""]
     lines.append(
         f"Plots: `{HTML_NAME}` beside this file. Published rows are the papers' "
         "numbers (other simulators and budgets), not measurements of this package."
     )
     for board in boards:
         data = board.data
-        lines += ["", f"## Suite `{data['suite']}` ({board.path.name})", ""]
+        lines += ["", f"{h2} Suite `{data['suite']}` ({board.path.name})", ""]
         lines.append(
             f"Written {data['generated_at']}; budget of the last merge: `{data['budget']}`."
         )
         measured, published = board.rows("measured"), board.rows("published")
-        lines += ["", "### Measured", ""]
+        lines += ["", f"{h3} Measured", ""]
         lines += (
             _markdown_table(_MEASURED_HEADER, _measured_table(measured))
             if measured
@@ -248,7 +277,7 @@ def markdown(boards: Sequence[Board]) -> str:
         )
         if published:
             refs = _references(published)
-            lines += ["", "### Published (from the papers)", ""]
+            lines += ["", f"{h3} Published (from the papers)", ""]
             lines += _markdown_table(_PUBLISHED_HEADER, _published_table(published, refs))
             lines += [""] + [f"[{n}] {citation}" for citation, n in refs.items()]
     return "\n".join(lines) + "\n"

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import pytest
 
-from snn_bench import render
+from snn_bench import leaderboard, render
 
 ROOT = Path(__file__).resolve().parents[2]
 BOARDS = sorted((ROOT / "leaderboards").glob("*.json"))
@@ -71,3 +71,20 @@ def test_results_page_opens_with_every_plot_and_no_console_error(tmp_path):
     assert not console, console
     shot = _open(page, tmp_path, f"--screenshot={tmp_path / 'page.png'}", "--window-size=1280,2400")
     assert shot.returncode == 0 and (tmp_path / "page.png").stat().st_size > 10_000
+
+
+def test_readme_results_section_is_written_by_the_render_command(tmp_path):
+    board = tmp_path / "quick.json"
+    leaderboard.merge(board, leaderboard.published_entries("navigation"), "quick", "paper")
+    readme = tmp_path / "README.md"
+    readme.write_text(
+        f"# x\n\n## Results\n\n{render.README_BEGIN}\nold\n{render.README_END}\n\nend\n"
+    )
+    render.update_readme(readme, [board])
+    text = readme.read_text()
+    assert "old" not in text and text.endswith(f"{render.README_END}\n\nend\n")
+    assert "### Suite `quick`" in text and "#### Published (from the papers)" in text
+    assert "198" in text or "0.99" in text  # SDDPG's 198 / 200 in Gazebo
+    readme.write_text("no markers\n")
+    with pytest.raises(leaderboard.LeaderboardError, match="results:begin"):
+        render.update_readme(readme, [board])
