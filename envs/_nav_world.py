@@ -17,18 +17,34 @@ content. Coordinates are metres in a right-handed x-y frame; angles are radians.
     are solid (the robot lives outside all of them) and may overlap. Walls and obstacles are
     treated alike by the simulator; they are drawn in different colours.
 ``start_regions``, ``goal_regions`` (lists of ``[xmin, ymin, xmax, ymax]`` rectangles)
-    Where starts and goals are sampled: a rectangle is picked with probability proportional to
-    its area (uniformly if all are degenerate; ``[x, y, x, y]`` is a fixed point), then a point
+    Continuous sampling: a rectangle is picked with probability proportional to its area
+    (uniformly if all are degenerate; ``[x, y, x, y]`` is a fixed point), then a point
     uniformly inside it. A point is rejected and redrawn when it lies inside a polygon or closer
     than ``clearance`` to one, and a start-goal pair when the two are less than
     ``min_start_goal_distance`` apart. The start yaw is uniform in ``[0, 2*pi)``.
+``start_grid``, ``goal_grid`` (grid mappings; ``start_grid`` may also be ``"goal_grid"``)
+    Grid sampling, the rules of Tang et al.'s training code: starts and goals are points of
+    finite sets. A grid mapping has ``region`` (``[xmin, ymin, xmax, ymax]``) and ``step``
+    (number > 0): its points are ``(xmin + i * step, ymin + j * step)`` for ``i = 0, 1, ...``
+    up to ``ceil((xmax - xmin) / step) - 1`` and likewise ``j`` (the upper ends excluded, as
+    ``numpy.mgrid[xmin:xmax:step]`` computes them; a degenerate side, ``xmin == xmax``, gives
+    the one coordinate ``xmin``, so ``[x, y, x, y]`` is a fixed point).
+    Optional: ``margin`` (number >= 0, default 0), ``ring`` (a polygon: points closer than
+    ``margin`` to its outline are dropped, points inside it are kept; the room's wall in the
+    authors' rules) and ``exclude`` (polygons: points inside one or closer than ``margin`` to
+    it are dropped); points inside a wall or obstacle or closer than ``clearance`` to one are
+    dropped too. ``"start_grid": "goal_grid"`` draws starts from the goal grid's points. Per
+    episode the goal is drawn uniformly from the goal points that have a start point at least
+    ``min_start_goal_distance`` away, then the start uniformly from those start points (the
+    distribution of the authors' draw-then-redraw loop); the start yaw is uniform in
+    ``[0, 2*pi)``. A world samples either by regions (both lists) or by grids (both grids).
 ``clearance`` (number >= 0, optional, default ``collision_distance``)
     Minimum distance of sampled starts and goals from every polygon.
 ``min_start_goal_distance`` (number >= 0, optional, default 0)
     Minimum straight-line distance between a sampled start and its goal.
 ``pairs`` (list of ``{"start": [x, y, yaw], "goal": [x, y]}``, optional)
     Fixed episodes. A world with pairs plays them (``reset(options={"pair": i})`` or in turn)
-    and needs no regions; a world without pairs needs both region lists.
+    and needs no sampling rules; a world without pairs needs both region lists or both grids.
 ``generator`` (mapping, optional)
     Provenance of a generated world (script and seed); not interpreted.
 
@@ -52,13 +68,38 @@ import yaml
 from . import _nav_kernels as kernels
 
 WORLD_DIR = Path(__file__).resolve().parent / "worlds"
-BUILTIN_WORLDS = ("stage1", "stage2", "stage3", "stage4", "test")
+BUILTIN_WORLDS = (
+    "stage1",
+    "stage2",
+    "stage3",
+    "stage4",
+    "test",
+    "generated-test",
+    "drawn-stage1",
+    "drawn-stage2",
+    "drawn-stage3",
+    "drawn-stage4",
+)
+"""Names of the worlds shipped in ``worlds/`` (``<name>.json``)."""
 MAX_SAMPLING_TRIES = 10_000
+MAX_GRID_POINTS = 1_000_000
 
 _POINT = {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}
 _POLYGON = {"type": "array", "items": _POINT, "minItems": 3}
 _RECT = {"type": "array", "items": {"type": "number"}, "minItems": 4, "maxItems": 4}
 _POSE = {"type": "array", "items": {"type": "number"}, "minItems": 3, "maxItems": 3}
+_GRID = {
+    "type": "object",
+    "required": ["region", "step"],
+    "additionalProperties": False,
+    "properties": {
+        "region": _RECT,
+        "step": {"type": "number", "exclusiveMinimum": 0},
+        "margin": {"type": "number", "minimum": 0},
+        "ring": _POLYGON,
+        "exclude": {"type": "array", "items": _POLYGON},
+    },
+}
 SCHEMA = {
     "type": "object",
     "required": ["name", "collision_distance", "walls"],
@@ -74,6 +115,8 @@ SCHEMA = {
         "obstacles": {"type": "array", "items": _POLYGON},
         "start_regions": {"type": "array", "items": _RECT, "minItems": 1},
         "goal_regions": {"type": "array", "items": _RECT, "minItems": 1},
+        "start_grid": {"oneOf": [_GRID, {"const": "goal_grid"}]},
+        "goal_grid": _GRID,
         "pairs": {
             "type": "array",
             "minItems": 1,
@@ -92,7 +135,11 @@ SCHEMA = {
 
 @dataclass(frozen=True, eq=False)
 class World:
-    """A validated world: polygons (counter-clockwise), sampling rules and packed segments."""
+    """A validated world: polygons (counter-clockwise), sampling rules and packed segments.
+
+    ``start_points`` and ``goal_points`` are the ``(n, 2)`` point sets of a grid-sampled world
+    (empty otherwise), after every exclusion rule of the module docstring.
+    """
 
     name: str
     source: str
@@ -105,6 +152,8 @@ class World:
     min_start_goal_distance: float
     pairs: np.ndarray
     segments: np.ndarray
+    start_points: np.ndarray
+    goal_points: np.ndarray
 
     @property
     def polygons(self) -> tuple[np.ndarray, ...]:
@@ -123,6 +172,8 @@ class World:
 
     def sample_episode(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """A start pose ``(x, y, yaw)`` and goal ``(x, y)`` drawn by the world's rules."""
+        if len(self.goal_points):
+            return self._sample_from_grids(rng)
         for _ in range(MAX_SAMPLING_TRIES):
             start = _sample_point(self.start_regions, rng)
             goal = _sample_point(self.goal_regions, rng)
@@ -138,6 +189,23 @@ class World:
             f"(clearance {self.clearance} m, min_start_goal_distance "
             f"{self.min_start_goal_distance} m); enlarge the regions or relax the limits"
         )
+
+    def _sample_from_grids(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        for _ in range(MAX_SAMPLING_TRIES):
+            goal = self.goal_points[rng.integers(len(self.goal_points))]
+            far = self._far_starts(goal)
+            if len(far):
+                start = far[rng.integers(len(far))]
+                yaw = rng.uniform(0.0, 2.0 * math.pi)
+                return np.array([*start, yaw]), goal.copy()
+        raise ValueError(
+            f"world file {self.source}: no goal point with a start point "
+            f"{self.min_start_goal_distance} m away in {MAX_SAMPLING_TRIES} draws"
+        )
+
+    def _far_starts(self, goal: np.ndarray) -> np.ndarray:
+        gap = np.hypot(*(self.start_points - goal).T)
+        return self.start_points[gap >= self.min_start_goal_distance]
 
 
 def _sample_point(regions: np.ndarray, rng: np.random.Generator) -> tuple[float, float]:
@@ -207,6 +275,54 @@ def _polygon(vertices, where: str) -> np.ndarray:
     return poly if area > 0 else poly[::-1].copy()
 
 
+def _outline_distance(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Distance from each of ``points`` ``(n, 2)`` to the nearest edge of ``poly``."""
+    a = poly[None, :, :]
+    e = (np.roll(poly, -1, axis=0) - poly)[None, :, :]
+    rel = points[:, None, :] - a
+    t = np.clip(np.sum(rel * e, axis=-1) / np.sum(e * e, axis=-1), 0.0, 1.0)
+    return np.min(np.hypot(*np.moveaxis(rel - t[..., None] * e, -1, 0)), axis=1)
+
+
+def _inside(points: np.ndarray, poly: np.ndarray) -> np.ndarray:
+    """Whether each of ``points`` lies inside ``poly`` (crossing count)."""
+    x, y = points[:, :1], points[:, 1:]
+    ax, ay = poly[:, 0], poly[:, 1]
+    bx, by = np.roll(ax, -1), np.roll(ay, -1)
+    straddles = (ay > y) != (by > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        crossing = ax + (y - ay) * (bx - ax) / (by - ay)
+    return np.count_nonzero(straddles & (x < crossing), axis=1) % 2 == 1
+
+
+def _grid_axis(lo: float, hi: float, step: float) -> np.ndarray:
+    """``lo + i * step`` for ``i < ceil((hi - lo) / step)`` (``numpy.mgrid[lo:hi:step]``)."""
+    return np.array([lo]) if lo == hi else np.arange(math.ceil((hi - lo) / step)) * step + lo
+
+
+def _grid_points(grid: Mapping, where: str, solids: tuple, clearance: float) -> np.ndarray:
+    """The points of a grid mapping (module docstring) that pass its rules."""
+    (x0, y0, x1, y1) = _regions([grid["region"]], f"{where}/region")[0]
+    step = float(grid["step"])
+    xs, ys = _grid_axis(x0, x1, step), _grid_axis(y0, y1, step)
+    if len(xs) * len(ys) > MAX_GRID_POINTS:
+        raise ValueError(
+            f"{where} has {len(xs) * len(ys)} points, more than {MAX_GRID_POINTS}; "
+            "use a larger step or a smaller region"
+        )
+    points = np.stack(np.meshgrid(xs, ys, indexing="ij"), axis=-1).reshape(-1, 2)
+    margin = float(grid.get("margin", 0.0))
+    keep = np.ones(len(points), dtype=bool)
+    if "ring" in grid:
+        keep &= _outline_distance(points, _polygon(grid["ring"], f"{where}/ring")) >= margin
+    excluded = [_polygon(p, f"{where}/exclude[{k}]") for k, p in enumerate(grid.get("exclude", []))]
+    for poly, limit in [(p, margin) for p in excluded] + [(p, clearance) for p in solids]:
+        keep &= ~_inside(points, poly) & (_outline_distance(points, poly) >= limit)
+    if not keep.any():
+        raise ValueError(f"{where} keeps no point (all excluded by its rules or the polygons)")
+    return points[keep]
+
+
 def _regions(rects, where: str) -> np.ndarray:
     array = np.asarray(rects, dtype=np.float64).reshape(-1, 4)
     if not np.all(np.isfinite(array)):
@@ -244,11 +360,30 @@ def _build(data, source: str) -> World:
     pairs = np.array(
         [[*p["start"], *p["goal"]] for p in data.get("pairs", [])], dtype=np.float64
     ).reshape(-1, 5)
-    has_regions = "start_regions" in data and "goal_regions" in data
-    if not len(pairs) and not has_regions:
-        raise ValueError("needs either 'pairs' or both 'start_regions' and 'goal_regions'")
+    region_keys = [key for key in ("start_regions", "goal_regions") if key in data]
+    grid_keys = [key for key in ("start_grid", "goal_grid") if key in data]
+    if region_keys and grid_keys:
+        raise ValueError(
+            f"samples either by regions or by grids, not both ({region_keys + grid_keys})"
+        )
+    if not len(pairs) and len(region_keys) < 2 and len(grid_keys) < 2:
+        raise ValueError(
+            "needs either 'pairs', both 'start_regions' and 'goal_regions', "
+            "or both 'start_grid' and 'goal_grid'"
+        )
     if not np.all(np.isfinite(pairs)):
         raise ValueError("pairs hold a non-finite number")
+    clearance = float(data.get("clearance", collision_distance))
+    goal_points = start_points = np.zeros((0, 2))
+    if len(grid_keys) == 2:
+        solids = walls + obstacles
+        goal_points = _grid_points(data["goal_grid"], "goal_grid", solids, clearance)
+        start_grid = data["start_grid"]
+        start_points = (
+            goal_points
+            if start_grid == "goal_grid"
+            else _grid_points(start_grid, "start_grid", solids, clearance)
+        )
     world = World(
         name=data["name"],
         source=source,
@@ -257,10 +392,12 @@ def _build(data, source: str) -> World:
         start_regions=_regions(data.get("start_regions", []), "start_regions"),
         goal_regions=_regions(data.get("goal_regions", []), "goal_regions"),
         collision_distance=collision_distance,
-        clearance=float(data.get("clearance", collision_distance)),
+        clearance=clearance,
         min_start_goal_distance=float(data.get("min_start_goal_distance", 0.0)),
         pairs=pairs,
         segments=polygon_segments(walls + obstacles),
+        start_points=start_points,
+        goal_points=goal_points,
     )
     for k, (sx, sy, _, gx, gy) in enumerate(pairs):
         if world.free_clearance(sx, sy) < collision_distance:
@@ -305,7 +442,7 @@ def _load_file(path: Path, mtime_ns: int) -> World:
 
 
 def load_world(world: str | os.PathLike | Mapping) -> World:
-    """A built-in world by name (``stage1`` ... ``stage4``, ``test``), a file, or a mapping."""
+    """A built-in world by name (:data:`BUILTIN_WORLDS`), a file, or a mapping."""
     if isinstance(world, Mapping):
         try:
             data = json.loads(json.dumps(world))

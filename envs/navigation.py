@@ -13,21 +13,27 @@ Description
     compiled with numba (``_nav_kernels.py``); worlds are data files (``worlds/*.json``, format
     in ``_nav_world.py``), and users can pass their own; ``_nav_render.py`` draws them. The
     robot, lidar, reward and curriculum numbers below are this benchmark's design after Tang et
-    al.; the room layouts are this project's drawing of the paper's stage descriptions.
+    al.; the worlds are the authors' own, from their released code
+    (combra-lab/spiking-ddpg-mapless-navigation, MIT licence, commit 00f394d).
 
-    Worlds: four 12 x 12 m training rooms (interior x, y in ``[-6, 6]``, 1 m thick walls):
-    ``stage1`` free path (empty room, fixed start at the centre, goals in the central
-    7 x 7 m, >= 1 m away), ``stage2`` partially blocked (a box of four walls around the start
-    area with 1.5 m openings at its corners; goals outside it, >= 3 m away), ``stage3`` fully
-    blocked (four walls round a 1 x 1 m start area, goals directly behind them), ``stage4``
-    everything combined (six wall segments of mixed layouts; start and goal anywhere free,
-    >= 5 m apart). Sampled starts and goals keep 0.5 m from every polygon; the start yaw is
-    uniform in ``[0, 2*pi)``. ``test``: a 20 x 20 m room (interior ``[-10, 10]``) with 30
-    polygon obstacles and 200 fixed start-goal pairs (>= 10 m apart, clearance >= 0.8 m),
-    generated once by ``python -m snn_bench.envs.make_test_world`` (seed 2020) and shipped as
-    data. Tang et al.'s results on their (Gazebo) test world, for comparison: SDDPG 198/200
-    successes, DDPG 184/200, DDPG with Poisson input 197/200; mean path about 18.5 m, mean time
-    about 42 s.
+    Worlds: ``stage1`` ... ``stage4``, the authors' four 12 x 12 m training rooms (their
+    coordinates: the four rooms lie side by side in one Gazebo world; each room's wall drawn
+    as four 1 m slabs outside it) with their obstacle polygons and sampling rules
+    (``training/utility.py``): goals on a 0.1 m grid at least 0.5 m from their goal-exclusion
+    polygons; ``stage1`` free path (empty room, start fixed at its centre, goals >= 1 m away),
+    ``stage2`` partially blocked (four walls round the start area, starts on a 0.1 m grid over
+    4.5 x 6 m, goals outside, >= 3 m away), ``stage3`` fully blocked (four walls closing a
+    start area of 3.5 x 2 m, goals behind them, >= 1 m away), ``stage4`` everything combined
+    (six walls; starts and goals from the same grid, >= 5 m apart); the start yaw is uniform
+    in ``[0, 2*pi)``. ``test``: the authors' 20 x 20 m evaluation world (interior
+    ``[-10, 10]``) with its 33 obstacle polygons and 200 fixed start-goal pairs
+    (``evaluation/``). Tang et al.'s results on it in Gazebo: SDDPG 198/200 successes, DDPG
+    184/200, DDPG with Poisson input 197/200; mean path about 18.5 m, mean time about 42 s.
+    Alternatives by name (``world=``): ``generated-test``, a 20 x 20 m room with 30 random
+    obstacles and 200 pairs >= 10 m apart drawn by ``python -m snn_bench.envs.make_test_world``
+    (seed 2020; easier than the authors' world), and ``drawn-stage1`` ... ``drawn-stage4``,
+    this project's earlier drawing of the four stages from the paper's descriptions (rooms
+    centred at the origin, rectangular sampling regions).
 
 Action Space
     ``Box(-1, 1, (2,), float32)``: ``[left, right]`` wheel commands, mapped linearly to wheel
@@ -69,7 +75,7 @@ Rewards
     they sum exactly to the reward (only one is non-zero).
 
 Starting State
-    Region worlds (the training stages): start and goal drawn by the world's rules (see
+    Sampled worlds (the training stages): start and goal drawn by the world's rules (see
     Description) from ``np_random``. Pair worlds (the test world): ``reset(options={"pair": i})``
     plays pair ``i``; a plain ``reset()`` plays the pair after the last one played (wrapping
     round), and a seeded ``reset(seed=s)`` starts again at pair 0, so that a seed alone
@@ -100,8 +106,8 @@ Info
 
 Arguments
     ``world`` (``MaplessNavEnv``, default ``"stage1"``): a built-in world (``"stage1"`` ...
-    ``"stage4"``, ``"test"``), a path to a world file (``.json``/``.yaml``) or a mapping in the
-    same format. ``goal_reward`` (30.0), ``collision_reward`` (-20.0),
+    ``"stage4"``, ``"test"``, ``"generated-test"``, ``"drawn-stage1"`` ... ``"drawn-stage4"``),
+    a path to a world file (``.json``/``.yaml``) or a mapping in the same format. ``goal_reward`` (30.0), ``collision_reward`` (-20.0),
     ``progress_reward_weight`` (15.0), ``goal_radius`` (0.5 m); ``collision_distance``
     (``None``: the world's value; a number overrides it); ``lidar_max_range`` (10.0 m);
     ``lidar_noise`` (False), ``lidar_noise_std`` (0.01 m); ``render_mode`` (``None`` or

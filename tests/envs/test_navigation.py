@@ -20,8 +20,12 @@ from snn_bench.envs.navigation import (
 )
 
 import snn_bench
+from snn_bench import reference
 
 BEAMS = np.radians(85.0 - 10.0 * np.arange(18))
+REFERENCE = reference.reference_dir() / "sddpg-navigation"
+REFERENCE_TEST_WORLD = REFERENCE / "worlds" / "sddpg-test.json"
+REFERENCE_STAGES = REFERENCE / "worlds" / "sddpg-training-stages.raw.json"
 
 
 def rect(x0, y0, x1, y1):
@@ -287,18 +291,29 @@ def go_to_goal(obs: np.ndarray) -> np.ndarray:
     return np.clip([speed - 2.5 * heading, speed + 2.5 * heading], -1, 1).astype(np.float32)
 
 
-def test_a_scripted_go_to_goal_controller_succeeds_on_stage_1():
-    env = gym.make("SnnBench/MaplessNav-Stage1-v0")
-    successes, episodes = 0, 50
+GO_TO_GOAL_BOUNDS = {1: (0.9, 1.0), 2: (0.0, 0.5), 3: (0.0, 0.1), 4: (0.0, 0.5)}
+"""Success-rate bounds of the scripted controller per stage: it solves the free room; the
+walls of the paper's stages 2-4 stand in its straight line (measured, seed 0, 50 episodes:
+50, 8, 0 and 9 successes)."""
+
+
+@pytest.mark.parametrize("stage", [1, 2, 3, 4])
+def test_the_scripted_go_to_goal_baseline_on_each_stage(stage, record_property):
+    env = gym.make(f"SnnBench/MaplessNav-Stage{stage}-v0")
+    successes, collisions, episodes = 0, 0, 50
     obs, _ = env.reset(seed=0)
     for _ in range(episodes):
         while True:
             obs, _, terminated, truncated, info = env.step(go_to_goal(obs))
             if terminated or truncated:
                 successes += info["is_success"]
+                collisions += info["collision"]
                 obs, _ = env.reset()
                 break
-    assert successes / episodes >= 0.9
+    record_property("go_to_goal_success_rate", successes / episodes)
+    print(f"\nstage {stage}: go-to-goal {successes}/{episodes} goals, {collisions} collisions")
+    low, high = GO_TO_GOAL_BOUNDS[stage]
+    assert low <= successes / episodes <= high
 
 
 # --- worlds ---------------------------------------------------------------------------------
@@ -314,8 +329,8 @@ def free_components(polygons, clearance: float, lo: float, hi: float, cell: floa
     return lambda p: labels[tuple(((np.asarray(p) - lo) // cell).astype(int).T)]
 
 
-def test_test_world_pairs_are_far_apart_clear_and_connected():
-    data = json.loads((WORLD_DIR / "test.json").read_text())
+def test_generated_test_world_pairs_are_far_apart_clear_and_connected():
+    data = json.loads((WORLD_DIR / "generated-test.json").read_text())
     polygons = data["walls"] + data["obstacles"]
     assert len(data["obstacles"]) == 30 and len(data["pairs"]) == 200
     starts = np.array([p["start"][:2] for p in data["pairs"]])
@@ -330,8 +345,41 @@ def test_test_world_pairs_are_far_apart_clear_and_connected():
 
 
 def test_the_test_world_file_is_what_its_generator_writes():
-    assert dump_world(make_test_world.generate()) == (WORLD_DIR / "test.json").read_text()
+    path = WORLD_DIR / "generated-test.json"
+    assert dump_world(make_test_world.generate()) == path.read_text()
     assert make_test_world.main(["--check"]) == 0
+    env = gym.make("SnnBench/MaplessNav-Test-v0", world="generated-test")
+    assert env.unwrapped._sim.worlds[0].name == "generated-test"
+
+
+def test_the_generator_knobs_change_the_world_and_bad_knobs_are_refused():
+    data = make_test_world.generate(7, n_obstacles=45, obstacle_gap=0.5, pair_clearance=0.5)
+    polygons = data["walls"] + data["obstacles"]
+    starts = np.array([p["start"][:2] for p in data["pairs"]])
+    goals = np.array([p["goal"] for p in data["pairs"]])
+    assert len(data["obstacles"]) == 45 and data["clearance"] == 0.5
+    assert (
+        clearance_of(starts, polygons).min() >= 0.5 and clearance_of(goals, polygons).min() >= 0.5
+    )
+    assert clearance_of(starts, polygons).min() < 0.8  # closer than the default clearance allows
+    with pytest.raises(ValueError, match="could not place obstacle"):
+        make_test_world.generate(n_obstacles=400)
+    with pytest.raises(ValueError, match="obstacle_gap must be a number"):
+        make_test_world.generate(obstacle_gap=-1.0)
+    with pytest.raises(ValueError, match="n_obstacles must be an integer"):
+        make_test_world.generate(n_obstacles=2.5)
+
+
+def test_the_default_test_world_is_the_authors_evaluation_world():
+    data = json.loads((WORLD_DIR / "test.json").read_text())
+    assert len(data["obstacles"]) == 33 and len(data["pairs"]) == 200
+    assert "combra-lab/spiking-ddpg-mapless-navigation" in data["reference"]
+    assert "MIT" in data["reference"] and "IROS 2020" in data["reference"]
+    if not REFERENCE_TEST_WORLD.is_file():
+        pytest.skip(f"the authors' world is not here: {REFERENCE_TEST_WORLD}")
+    theirs = json.loads(REFERENCE_TEST_WORLD.read_text())
+    for key in ("walls", "obstacles", "pairs", "collision_distance"):
+        assert data[key] == theirs[key], key
 
 
 def test_test_env_plays_the_pairs_in_turn():
@@ -353,10 +401,10 @@ def _line_blocked(p, q, polygons) -> bool:
 
 
 @pytest.mark.parametrize("stage", [1, 2, 3, 4])
-def test_training_stages_sample_by_their_rules(stage):
-    data = json.loads((WORLD_DIR / f"stage{stage}.json").read_text())
+def test_drawn_stages_sample_by_their_rules(stage):
+    data = json.loads((WORLD_DIR / f"drawn-stage{stage}.json").read_text())
     polygons = data["walls"] + data["obstacles"]
-    env = gym.make(f"SnnBench/MaplessNav-Stage{stage}-v0")
+    env = gym.make(f"SnnBench/MaplessNav-Stage{stage}-v0", world=f"drawn-stage{stage}")
     component = free_components(polygons, 0.35, -6.0, 6.0)
     starts, goals, yaws = [], [], []
     for seed in range(60):
@@ -381,6 +429,144 @@ def test_training_stages_sample_by_their_rules(stage):
         )
     else:
         assert np.all(gap >= 5.0)
+
+
+def _paper_rules(stage: int) -> dict:
+    """The authors' sampling rules of ``stage`` from the shipped world file, spelled out."""
+    data = json.loads((WORLD_DIR / f"stage{stage}.json").read_text())
+    grid = data["goal_grid"]
+    return {
+        "env_range": grid["region"],
+        "ring": grid["ring"],
+        "exclude": grid["exclude"],
+        "start": data["start_grid"],
+        "min_distance": data["min_start_goal_distance"],
+        "polygons": data["walls"] + data["obstacles"],
+    }
+
+
+def _authors_goal_grid(rules: dict) -> np.ndarray:
+    """Their ``gen_goal_position_list``: an ``np.mgrid`` over the range at 0.1 m, keeping points
+    0.5 m from the first polygon's outline and 0.5 m from (and outside) every other one."""
+    x0, y0, x1, y1 = rules["env_range"]
+    xs, ys = np.mgrid[x0:x1:0.1, y0:y1:0.1]
+    points = np.column_stack([xs.ravel(), ys.ravel()])
+    keep = distance_to_edges(points, *edges_of([rules["ring"]])) >= 0.5
+    for poly in rules["exclude"]:
+        keep &= clearance_of(points, [poly]) >= 0.5
+    return points[keep]
+
+
+def _as_set(points) -> set:
+    return {(round(x, 9), round(y, 9)) for x, y in np.asarray(points).tolist()}
+
+
+@pytest.mark.parametrize("stage", [1, 2, 3, 4])
+def test_paper_stages_sample_by_the_authors_rules_over_thousands_of_resets(stage):
+    rules = _paper_rules(stage)
+    goal_grid = _authors_goal_grid(rules)
+    start = rules["start"]
+    if start == "goal_grid":
+        start_grid = goal_grid
+    else:
+        x0, y0, x1, y1 = start["region"]
+        xs, ys = np.mgrid[x0:x1:0.1, y0:y1:0.1] if x0 < x1 else np.array([[[x0]], [[y0]]])
+        start_grid = np.column_stack([xs.ravel(), ys.ravel()])
+    world = gym.make(f"SnnBench/MaplessNav-Stage{stage}-v0").unwrapped._sim.worlds[0]
+    assert _as_set(world.goal_points) == _as_set(goal_grid)
+    assert _as_set(world.start_points) == _as_set(start_grid)
+    envs = gym.make_vec(
+        f"SnnBench/MaplessNav-Stage{stage}-v0",
+        num_envs=500,
+        vectorization_mode="vector_entry_point",
+    )
+    starts, goals, yaws = [], [], []
+    for seed in range(8):  # 4000 resets
+        _, info = envs.reset(seed=1000 * seed)
+        starts.append(info["pose"][:, :2])
+        yaws.append(info["pose"][:, 2])
+        goals.append(info["goal"])
+    starts, goals, yaws = np.concatenate(starts), np.concatenate(goals), np.concatenate(yaws)
+    assert _as_set(goals) <= _as_set(goal_grid) and _as_set(starts) <= _as_set(start_grid)
+    assert len(_as_set(goals)) > min(1000, len(goal_grid) // 4)  # spread over the grid
+    assert np.all(np.linalg.norm(goals - starts, axis=1) >= rules["min_distance"])
+    assert np.all(clearance_of(starts, rules["polygons"]) >= 0.35)
+    assert np.all(clearance_of(goals, rules["polygons"]) >= 0.5)
+    # yaw uniform on the circle: the mean resultant length of 4000 uniform angles is ~0.014
+    assert abs(np.mean(np.exp(1j * yaws))) < 0.05 and np.ptp(yaws) > 6.2
+    if stage == 1:
+        assert _as_set(starts) == {(8.0, 8.0)}
+
+
+def test_paper_stage_layouts_equal_the_authors_data_polygon_for_polygon():
+    if not REFERENCE_STAGES.is_file():
+        pytest.skip(f"the authors' stage data is not here: {REFERENCE_STAGES}")
+    raw = json.loads(REFERENCE_STAGES.read_text())["stages"]
+    assert sorted(raw) == ["1", "2", "3", "4"]
+    for key, theirs in raw.items():
+        data = json.loads((WORLD_DIR / f"stage{key}.json").read_text())
+        wall, *obstacles = theirs["outer_wall_and_obstacles"]
+        ring, *exclude = theirs["goal_exclusion_polygons"]
+        assert data["obstacles"] == obstacles, key
+        assert data["goal_grid"]["ring"] == ring and data["goal_grid"]["exclude"] == exclude, key
+        (x0, x1), (y0, y1) = theirs["env_range"]
+        assert data["goal_grid"]["region"] == [x0, y0, x1, y1], key
+        assert (data["goal_grid"]["step"], data["goal_grid"]["margin"]) == (0.1, 0.5), key
+        assert data["min_start_goal_distance"] == theirs["min_start_goal_distance"], key
+        if theirs["robot_init_pose"] is not None:
+            x, y = theirs["robot_init_pose"]
+            assert data["start_grid"]["region"] == [x, y, x, y], key
+        elif theirs["robot_init_pose_range"] is not None:
+            (sx0, sx1), (sy0, sy1) = theirs["robot_init_pose_range"]
+            assert data["start_grid"] == {"region": [sx0, sy0, sx1, sy1], "step": 0.1}, key
+        else:
+            assert data["start_grid"] == "goal_grid", key
+        # their room wall is the room's outline: four 1 m slabs outside it, inner faces on it
+        wx, wy = zip(*wall, strict=True)
+        lo_x, hi_x, lo_y, hi_y = min(wx), max(wx), min(wy), max(wy)
+        assert len(wall) == 4 and {(lo_x, lo_y), (hi_x, hi_y)} <= set(map(tuple, wall))
+        assert data["walls"] == [
+            rect(lo_x - 1, lo_y - 1, hi_x + 1, lo_y),
+            rect(lo_x - 1, hi_y, hi_x + 1, hi_y + 1),
+            rect(lo_x - 1, lo_y, lo_x, hi_y),
+            rect(hi_x, lo_y, hi_x + 1, hi_y),
+        ], key
+
+
+@pytest.mark.slow
+def test_the_authors_sddpg_beats_their_ddpg_on_the_default_test_world():
+    """Their released actors on all 200 pairs of ``SnnBench/MaplessNav-Test-v0`` (seed 0 for
+    SDDPG's input spikes): SDDPG >= 190 goals and more than DDPG (Tang et al., IROS 2020,
+    recorded 198 vs 184 in Gazebo; this simulator gives 195 vs 177)."""
+    torch = pytest.importorskip("torch")
+    from snn_bench.agents import load_published_ddpg, load_published_sddpg
+
+    files = [REFERENCE / f for f in ("sddpg_bw_5_weights.p", "sddpg_bw_5_bias.p", "ddpg.pt")]
+    if not all(f.is_file() for f in files):
+        pytest.skip(f"the authors' networks are not here: {files}")
+    torch.manual_seed(0)
+    policies = {
+        "sddpg": load_published_sddpg(files[0], files[1], seed=0),
+        "ddpg": load_published_ddpg(files[2]),
+    }
+    goals = {name: _goals_of_all_pairs(policy) for name, policy in policies.items()}
+    print(f"\nauthors' world: SDDPG {goals['sddpg']}/200, DDPG {goals['ddpg']}/200 goals")
+    assert goals["sddpg"] >= 190 and goals["sddpg"] > goals["ddpg"]
+
+
+def _goals_of_all_pairs(policy) -> int:
+    """Goals reached by ``policy`` on the 200 pairs of the test world, one robot per pair."""
+    envs = gym.make_vec(
+        "SnnBench/MaplessNav-Test-v0", num_envs=200, vectorization_mode="vector_entry_point"
+    )
+    obs, _ = envs.reset(seed=0, options={"pair": list(range(200))})
+    done, reached = np.zeros(200, dtype=bool), np.zeros(200, dtype=bool)
+    while not done.all():
+        action, _ = policy.predict(obs, deterministic=True)
+        obs, _, terminated, truncated, info = envs.step(action.astype(np.float32))
+        reached |= ~done & info["is_success"]
+        done |= terminated | truncated
+    return int(reached.sum())
 
 
 # --- curriculum -----------------------------------------------------------------------------
@@ -465,7 +651,7 @@ def test_render_shows_walls_robot_goal_and_rays():
     assert tuple(frame[row, col]) == renderer.ROBOT
     col, row = renderer.to_pixels(goal).astype(int)
     assert tuple(frame[row, col]) == renderer.GOAL
-    col, row = renderer.to_pixels(np.array([-6.5, 0.0])).astype(int)
+    col, row = renderer.to_pixels(np.array([1.5, 8.0])).astype(int)
     assert tuple(frame[row, col]) == renderer.WALL
     assert np.sum(np.all(frame == renderer.RAY, axis=-1)) > 500
 
@@ -487,6 +673,23 @@ def test_a_user_world_file_in_yaml_works(tmp_path):
     env = gym.make("SnnBench/MaplessNav-Stage1-v0", world=str(path))
     _, info = env.reset(seed=0)
     assert 0 <= info["pose"][0] <= 1 and -2 <= info["goal"][0] <= -1
+
+
+GRID = {"region": [-2, -2, 2, 2], "step": 0.5, "margin": 0.2, "ring": rect(-2, -2, 2, 2)}
+GRID_WORLD = {
+    **{k: v for k, v in VALID.items() if not k.endswith("_regions")},
+    "goal_grid": GRID,
+    "start_grid": "goal_grid",
+}
+
+
+def test_a_grid_world_samples_its_grid_points():
+    env = MaplessNavEnv(world={**GRID_WORLD, "min_start_goal_distance": 2.0})
+    points = {(x, y) for x in np.arange(-1.5, 2, 0.5) for y in np.arange(-1.5, 2, 0.5)}
+    for seed in range(50):
+        _, info = env.reset(seed=seed)
+        assert tuple(info["goal"]) in points and tuple(info["pose"][:2]) in points
+        assert math.dist(info["goal"], info["pose"][:2]) >= 2.0
 
 
 BROKEN = {
@@ -516,6 +719,32 @@ BROKEN = {
     "impossible sampling": (
         json.dumps({**VALID, "min_start_goal_distance": 50}),
         "no valid start-goal pair",
+    ),
+    "regions and grids": (
+        json.dumps({**VALID, "goal_grid": GRID, "start_grid": "goal_grid"}),
+        "either by regions or by grids",
+    ),
+    "one grid only": (json.dumps({**GRID_WORLD, "start_grid": None}), "at start_grid"),
+    "bad start grid name": (json.dumps({**GRID_WORLD, "start_grid": "goals"}), "at start_grid"),
+    "zero grid step": (
+        json.dumps({**GRID_WORLD, "goal_grid": {**GRID, "step": 0}}),
+        "at goal_grid/step",
+    ),
+    "grid keeps nothing": (
+        json.dumps({**GRID_WORLD, "goal_grid": {**GRID, "exclude": [rect(-3, -3, 3, 3)]}}),
+        "goal_grid keeps no point",
+    ),
+    "huge grid": (
+        json.dumps({**GRID_WORLD, "goal_grid": {**GRID, "step": 0.001}}),
+        "more than 1000000",
+    ),
+    "self-intersecting ring": (
+        json.dumps({**GRID_WORLD, "goal_grid": {**GRID, "ring": [[0, 0], [2, 2], [2, 0], [0, 1]]}}),
+        "goal_grid/ring intersects itself",
+    ),
+    "grid pair impossible": (
+        json.dumps({**GRID_WORLD, "min_start_goal_distance": 50}),
+        "no goal point with a start point",
     ),
     "negative collision distance": (
         json.dumps({**VALID, "collision_distance": -1}),
