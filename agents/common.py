@@ -9,6 +9,8 @@ import numpy as np
 import torch
 from torch import nn
 
+from .precision import check_precision, effective_precision, set_layer_precision
+
 
 def check_input(x: torch.Tensor, size: int, dtype: torch.dtype, who: str) -> bool:
     """Validate one network input; return True if it is batched.
@@ -86,6 +88,13 @@ class CheckedNetwork(nn.Module):
     :mod:`.policies` set :attr:`check_inputs` to False on the networks they build and call
     :meth:`check` on each observation batch that ``predict`` gets.
 
+    Precision (:mod:`.precision`): :attr:`precision` ``"fp32"`` (default, exact) or
+    ``"bf16"`` (spike x weight products of every layer of :attr:`layers`, whose input is
+    spikes, in bfloat16; :func:`.precision.set_layer_precision`).
+    It is resolved against the input's device on the first call (and whenever the device
+    type changes): ``"bf16"`` without bfloat16 matrix units computes in fp32 after one
+    warning.
+
     Subclasses define ``input_size``, ``layers`` (whose first ``nn.Linear`` gives the dtype)
     and :meth:`forward_batch`.
     """
@@ -94,6 +103,31 @@ class CheckedNetwork(nn.Module):
     """Validate the input of every call (False inside an SB3 policy, which checks in predict)."""
     input_size: int
     layers: nn.ModuleList
+    _precision: str = "fp32"
+    _resolved_on: str | None = None
+
+    @property
+    def precision(self) -> str:
+        """The precision asked for: ``"fp32"`` or ``"bf16"`` (ValueError for anything else)."""
+        return self._precision
+
+    @precision.setter
+    def precision(self, value: str) -> None:
+        self._precision = check_precision(value, type(self).__name__)
+        self._resolved_on = None
+        self._set_layer_precision("fp32")
+
+    def _set_layer_precision(self, precision: str) -> None:
+        for layer in self.layers:
+            set_layer_precision(layer, precision)
+
+    def _resolve_precision(self, device: torch.device) -> None:
+        """Set the layers' precision for ``device`` (once per device type)."""
+        if self._resolved_on != device.type:
+            self._set_layer_precision(
+                effective_precision(self._precision, device, type(self).__name__)
+            )
+            self._resolved_on = device.type
 
     def check(self, x: torch.Tensor) -> bool:
         """Validate ``x`` (:func:`check_input`); True if it is batched."""
@@ -112,5 +146,7 @@ class CheckedNetwork(nn.Module):
         """``batch_fn`` applied to ``x`` ``[input_size]`` or ``[batch, input_size]``, validated
         first where :attr:`check_inputs` says so; the output unbatched for an unbatched ``x``."""
         batched = self.check(x) if self.check_inputs else x.dim() == 2
+        if self._precision != "fp32":
+            self._resolve_precision(x.device)
         out = batch_fn(x.reshape(-1, self.input_size))
         return out if batched else out.view(out.shape[1:])

@@ -46,6 +46,8 @@ class PopSanActor(CheckedNetwork):
             ``sqrt(0.15)``).
         dc, dv, vth, surrogate: the :class:`.neurons.CurrentLIF` of every layer (Tang et al.:
             0.5, 0.75, 0.5, rectangular).
+        precision: ``"fp32"`` (exact) or ``"bf16"`` (every layer's spike x weight products in
+            bfloat16), see :mod:`.precision` and :class:`.common.CheckedNetwork`.
 
     Attributes:
         encoder: :class:`.population.PopulationEncoder`, ``mean``/``std`` ``[obs_dim, enc_pop]``.
@@ -83,6 +85,7 @@ class PopSanActor(CheckedNetwork):
         dv: float = 0.75,
         vth: float = 0.5,
         surrogate: str | Surrogate = "rectangular",
+        precision: str = "fp32",
     ):
         super().__init__()
         hidden = check_sizes(hidden, "hidden", "PopSanActor")
@@ -94,6 +97,7 @@ class PopSanActor(CheckedNetwork):
         sizes = (obs_dim * enc_pop, *hidden, act_dim * dec_pop)
         self.layers = nn.ModuleList(nn.Linear(a, b) for a, b in pairwise(sizes))
         self.neurons = nn.ModuleList(CurrentLIF(dc, dv, vth, surrogate) for _ in self.layers)
+        self.precision = precision
 
     @property
     def input_size(self) -> int:

@@ -77,6 +77,9 @@ class RateSNN(CheckedNetwork):
         seed: the Poisson encoder's random stream (None: torch's global generator).
         vth, reset, surrogate: the :class:`.neurons.IF` neurons.
         dc, dv: the :class:`.neurons.NonFiringLIF` readout.
+        precision: ``"fp32"`` (exact) or ``"bf16"`` (the products of :attr:`layers`, whose
+            input is spikes, in bfloat16; the Linear+IF encoder reads real values and stays
+            in the network's dtype), see :mod:`.precision`.
 
     Attributes:
         encoder: :class:`.rate_coding.PoissonEncoder` or :class:`.rate_coding.LinearIFEncoder`.
@@ -110,6 +113,7 @@ class RateSNN(CheckedNetwork):
         surrogate: str | Surrogate = "rectangular",
         dc: float = 0.5,
         dv: float = 0.75,
+        precision: str = "fp32",
     ):
         super().__init__()
         who = "RateSNN"
@@ -139,6 +143,7 @@ class RateSNN(CheckedNetwork):
         self.layers = nn.ModuleList(nn.Linear(a, b) for a, b in pairwise(sizes))
         self.neurons = nn.ModuleList(IF(vth, reset, surrogate) for _ in self.layers[:-1])
         self.readout = NonFiringLIF(dc, dv)
+        self.precision = precision
 
     def connection_layers(self) -> list[nn.Linear]:
         """Every ``nn.Linear`` in order, the Linear+IF encoder's first."""

@@ -99,6 +99,7 @@ from .policies import (
     RateSnnTD3Policy,
     SddpgPolicy,
 )
+from .precision import check_precision
 from .rate_snn import SIZES
 
 CONFIG_DIR = Path(__file__).resolve().parent / "configs"
@@ -109,6 +110,7 @@ EXTRA_KEYS = {
     "action_noise": "std of Gaussian exploration noise (off-policy), fraction of the [-1, 1] range",
     "n_envs": "number of parallel envs when the env is given by id",
     "normalize_obs": "wrap the env in VecNormalize (default true); false for fixed-scale encoders",
+    "precision": "spike x weight products of a spiking agent: fp32 (default, exact) or bf16",
 }
 """Hyperparameter keys that are not SB3 algorithm arguments."""
 
@@ -208,6 +210,7 @@ class AgentSpec:
         :meth:`resolved_hyperparameters` (e.g. ``seed=0``, ``learning_starts=100``,
         ``policy_kwargs={"popsan_kwargs": {"timesteps": 8}}``)."""
         hp = self.resolved_hyperparameters(_env_id(env), overrides)
+        self._apply_precision(hp)
         n_envs = hp.pop("n_envs", 1)
         venv = _vectorized(env, n_envs, hp.get("seed"))
         if hp.pop("normalize_obs", True):
@@ -217,6 +220,25 @@ class AgentSpec:
             act_dim = int(np.prod(venv.action_space.shape))
             hp["action_noise"] = NormalActionNoise(np.zeros(act_dim), np.full(act_dim, sigma))
         return self.algorithm(self.policy, venv, **hp)
+
+    def _apply_precision(self, hp: dict[str, Any]) -> None:
+        """Move the ``precision`` hyperparameter into a spiking agent's ``policy_kwargs``.
+
+        Raises:
+            ValueError: a value not in :data:`.precision.PRECISIONS`, or ``"bf16"`` for an
+                agent without a spiking network (``"fp32"`` is accepted and changes nothing).
+        """
+        precision = hp.pop("precision", None)
+        if precision is None:
+            return
+        check_precision(precision, f"agent {self.name!r}")
+        if self.spiking:
+            hp["policy_kwargs"] = {**hp.get("policy_kwargs", {}), "precision": precision}
+        elif precision != "fp32":
+            raise ValueError(
+                f"agent {self.name!r}: precision={precision!r} applies to spiking agents only; "
+                "this one has no spiking network (use fp32 or leave it unset)"
+            )
 
 
 AGENTS: dict[str, AgentSpec] = {}

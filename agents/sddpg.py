@@ -78,6 +78,8 @@ class SddpgActor(CheckedNetwork):
         output_bias: None keeps PyTorch's default initialisation of every layer (Tang et
             al.'s code); a number sets the output layer's initial biases to it (see
             :class:`.policies.td3.SddpgPolicy`, which trains with 0.26).
+        precision: ``"fp32"`` (exact) or ``"bf16"`` (every layer's spike x weight products in
+            bfloat16), see :mod:`.precision`.
 
     Attributes:
         encoder: :class:`.rate_coding.SignedRateEncoder` (24 channels by default).
@@ -109,6 +111,7 @@ class SddpgActor(CheckedNetwork):
         vth: float = 0.5,
         surrogate: str | Surrogate = "rectangular",
         output_bias: float | None = None,
+        precision: str = "fp32",
     ):
         super().__init__()
         hidden = check_sizes(hidden, "hidden", "SddpgActor")
@@ -118,6 +121,7 @@ class SddpgActor(CheckedNetwork):
         self.layers = nn.ModuleList(nn.Linear(a, b) for a, b in pairwise(sizes))
         self.neurons = nn.ModuleList(CurrentLIF(dc, dv, vth, surrogate) for _ in self.layers)
         self.decoder = RateDecoder(2.0, -1.0)
+        self.precision = precision
         if output_bias is not None:
             if not math.isfinite(output_bias):
                 raise ValueError(f"SddpgActor: output_bias must be finite, got {output_bias}")

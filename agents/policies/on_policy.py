@@ -46,6 +46,7 @@ from .common import (
     built_by_policy,
     make_optimizer,
 )
+from .precision_option import PrecisionOption
 from .rate_options import RateSnnOptions
 
 PPO_LOG_STD_INIT = -0.5
@@ -75,7 +76,7 @@ class DnnPPOPolicy(ActorLrScale, ActorCriticPolicy):
         return make_optimizer(self, [(actor, self.actor_lr_scale), (critic, 1.0)], lr_schedule)
 
 
-class PopSanPPOPolicy(CheckedPredict, PopSanOptions, DnnPPOPolicy):
+class PopSanPPOPolicy(PrecisionOption, CheckedPredict, PopSanOptions, DnnPPOPolicy):
     """PPO policy: Gaussian mean ``tanh(PopSAN decoder)`` (the ``action_net``, an
     ``actor_net``, default :class:`..popsan.PopSanActor`, fed the features directly), free
     log-std (init -0.5), SB3's MLP value network. The ``pi`` part of ``net_arch`` gives
@@ -137,7 +138,7 @@ class SpikingMlpExtractor(nn.Module):
         return self.value_net(features)
 
 
-class RateSnnA2CPolicy(CheckedPredict, RateSnnOptions, ActorCriticPolicy):
+class RateSnnA2CPolicy(PrecisionOption, CheckedPredict, RateSnnOptions, ActorCriticPolicy):
     """A2C (or PPO) policy whose actor and critic are rate-coded SNNs (module docstring;
     options in :mod:`.rate_options`).
 

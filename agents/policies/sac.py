@@ -30,6 +30,7 @@ from torch import nn
 
 from ..popsan import PopSanActor
 from .common import ActorLrScale, CheckedPredict, PopSanOptions, built_by_policy, make_optimizer
+from .precision_option import PrecisionOption
 
 
 class DnnSACPolicy(ActorLrScale, SACPolicy):
@@ -89,7 +90,7 @@ class PopSanSACActor(SacActor):
         return super().forward(obs, deterministic=False)
 
 
-class PopSanSACPolicy(CheckedPredict, PopSanOptions, DnnSACPolicy):
+class PopSanSACPolicy(PrecisionOption, CheckedPredict, PopSanOptions, DnnSACPolicy):
     """SAC policy with a PopSAN Gaussian mean (``actor_net``, default
     :class:`..popsan.PopSanActor`), a DNN log-std head and SB3's MLP critics."""
 

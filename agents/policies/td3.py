@@ -40,6 +40,7 @@ from ..popsan import PopSanActor
 from ..rate_snn import RateSNN
 from ..sddpg import NAV_INPUT_SCALES, SddpgActor
 from .common import ActorLrScale, CheckedPredict, PopSanOptions, built_by_policy, make_optimizer
+from .precision_option import PrecisionOption
 from .rate_options import RateSnnOptions
 
 SDDPG_NET_ARCH: dict[str, list[int]] = {"pi": [256, 256, 256], "qf": [512, 512, 512]}
@@ -118,7 +119,7 @@ class NetworkTD3Actor(BasePolicy):
         return self(observation)
 
 
-class SpikingTD3Policy(CheckedPredict, DnnTD3Policy):
+class SpikingTD3Policy(PrecisionOption, CheckedPredict, DnnTD3Policy):
     """TD3/DDPG policy whose actor is a :class:`NetworkTD3Actor` around
     ``actor_net(**actor_net_kwargs(obs_dim, act_dim, hidden))`` and whose critic is SB3's MLP
     (or what ``make_critic`` builds); ``predict`` validates observations."""
