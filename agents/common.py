@@ -91,9 +91,10 @@ class CheckedNetwork(nn.Module):
     Precision (:mod:`.precision`): :attr:`precision` ``"fp32"`` (default, exact) or
     ``"bf16"`` (spike x weight products of every layer of :attr:`layers`, whose input is
     spikes, in bfloat16; :func:`.precision.set_layer_precision`).
-    It is resolved against the input's device on the first call (and whenever the device
-    type changes): ``"bf16"`` without bfloat16 matrix units computes in fp32 after one
-    warning.
+    It is resolved when set, against the parameters' device, and again on a call whose input
+    is on another device type: ``"bf16"`` without bfloat16 matrix units computes in fp32 after
+    one warning. (Resolving when set, not on the first call, keeps the layers as they are
+    inside an operation count, :class:`snn_bench.counting.OpCounter`.)
 
     Subclasses define ``input_size``, ``layers`` (whose first ``nn.Linear`` gives the dtype)
     and :meth:`forward_batch`.
@@ -115,7 +116,7 @@ class CheckedNetwork(nn.Module):
     def precision(self, value: str) -> None:
         self._precision = check_precision(value, type(self).__name__)
         self._resolved_on = None
-        self._set_layer_precision("fp32")
+        self._resolve_precision(self.layers[0].weight.device)
 
     def _set_layer_precision(self, precision: str) -> None:
         for layer in self.layers:

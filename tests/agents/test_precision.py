@@ -42,6 +42,8 @@ from snn_bench.agents.common import CheckedNetwork
 from snn_bench.agents.precision import bf16_linear, layer_precision, set_layer_precision
 from torch import nn
 
+from snn_bench.counting import OpCounter
+
 U = 2.0**-8
 EPS32 = 2.0**-24
 needs_bf16 = pytest.mark.skipif(
@@ -125,11 +127,25 @@ def test_layers_stay_plain_linear_and_fp32_is_restored_bit_for_bit() -> None:
     assert all(layer_precision(m) == "fp32" for m in actor.layers)
 
 
+@needs_bf16
+def test_operation_counting_sees_bf16_layers_and_restores_them() -> None:
+    exact, fast = _twins(6, 2)
+    obs = torch.randn(4, 6)
+    counts = {}
+    for name, net in (("fp32", exact), ("bf16", fast)):
+        with OpCounter(net) as counter:
+            net(obs)
+            counter.end_inference(len(obs))
+        counts[name] = counter.result()
+    assert counts["bf16"].dense_macs == counts["fp32"].dense_macs > 0
+    assert all(layer_precision(layer) == "bf16" for layer in fast.layers)
+
+
 def test_fallback_without_bf16_units_warns_once_and_computes_fp32(monkeypatch) -> None:
     monkeypatch.setattr(precision_mod, "bf16_supported", lambda device_type: False)
-    exact, fast = _twins(6, 2)
     obs = torch.randn(8, 6)
     with pytest.warns(RuntimeWarning, match="bfloat16 matrix units") as record:
+        exact, fast = _twins(6, 2)
         out = fast(obs)
         fast(obs)
     assert len(record) == 1
