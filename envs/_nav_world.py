@@ -83,6 +83,7 @@ BUILTIN_WORLDS = (
 """Names of the worlds shipped in ``worlds/`` (``<name>.json``)."""
 MAX_SAMPLING_TRIES = 10_000
 MAX_GRID_POINTS = 1_000_000
+_CANDIDATES = 16
 
 _POINT = {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}
 _POLYGON = {"type": "array", "items": _POINT, "minItems": 3}
@@ -138,7 +139,9 @@ class World:
     """A validated world: polygons (counter-clockwise), sampling rules and packed segments.
 
     ``start_points`` and ``goal_points`` are the ``(n, 2)`` point sets of a grid-sampled world
-    (empty otherwise), after every exclusion rule of the module docstring.
+    (empty otherwise), after every exclusion rule of the module docstring; ``drawable_goals``
+    the goal points with a start point ``min_start_goal_distance`` away, which goals are drawn
+    from.
     """
 
     name: str
@@ -154,6 +157,7 @@ class World:
     segments: np.ndarray
     start_points: np.ndarray
     goal_points: np.ndarray
+    drawable_goals: np.ndarray
 
     @property
     def polygons(self) -> tuple[np.ndarray, ...]:
@@ -172,7 +176,7 @@ class World:
 
     def sample_episode(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """A start pose ``(x, y, yaw)`` and goal ``(x, y)`` drawn by the world's rules."""
-        if len(self.goal_points):
+        if len(self.drawable_goals):
             return self._sample_from_grids(rng)
         for _ in range(MAX_SAMPLING_TRIES):
             start = _sample_point(self.start_regions, rng)
@@ -191,21 +195,58 @@ class World:
         )
 
     def _sample_from_grids(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-        for _ in range(MAX_SAMPLING_TRIES):
-            goal = self.goal_points[rng.integers(len(self.goal_points))]
-            far = self._far_starts(goal)
-            if len(far):
-                start = far[rng.integers(len(far))]
-                yaw = rng.uniform(0.0, 2.0 * math.pi)
-                return np.array([*start, yaw]), goal.copy()
-        raise ValueError(
-            f"world file {self.source}: no goal point with a start point "
-            f"{self.min_start_goal_distance} m away in {MAX_SAMPLING_TRIES} draws"
-        )
+        """Goal uniform over :attr:`drawable_goals`, then start uniform over the start points
+        far enough from it: first by a batch of uniform candidates (the first far one), else
+        from the full list (both are uniform over the far start points)."""
+        goal = self.drawable_goals[rng.integers(len(self.drawable_goals))]
+        candidates = self.start_points[rng.integers(len(self.start_points), size=_CANDIDATES)]
+        far = candidates[_distances(candidates, goal) >= self.min_start_goal_distance]
+        if len(far):
+            start = far[0]
+        else:
+            far = self.start_points[
+                _distances(self.start_points, goal) >= self.min_start_goal_distance
+            ]
+            start = far[rng.integers(len(far))]
+        yaw = rng.uniform(0.0, 2.0 * math.pi)
+        return np.array([*start, yaw]), goal.copy()
 
-    def _far_starts(self, goal: np.ndarray) -> np.ndarray:
-        gap = np.hypot(*(self.start_points - goal).T)
-        return self.start_points[gap >= self.min_start_goal_distance]
+
+def _distances(points: np.ndarray, to: np.ndarray) -> np.ndarray:
+    """Euclidean distance of each of ``points`` ``(n, 2)`` to the point ``to``."""
+    return np.hypot(points[:, 0] - to[0], points[:, 1] - to[1])
+
+
+def _convex_hull(points: np.ndarray) -> np.ndarray:
+    """Vertices of the convex hull of ``points`` (monotone chain; any degenerate set works)."""
+    ordered = np.unique(points, axis=0).tolist()
+    if len(ordered) <= 2:
+        return np.array(ordered)
+
+    def chain(sequence) -> list:
+        hull: list = []
+        for q in sequence:
+            while (
+                len(hull) >= 2
+                and (
+                    (hull[-1][0] - hull[-2][0]) * (q[1] - hull[-2][1])
+                    - (hull[-1][1] - hull[-2][1]) * (q[0] - hull[-2][0])
+                )
+                <= 0
+            ):
+                hull.pop()
+            hull.append(q)
+        return hull[:-1]
+
+    return np.array(chain(ordered) + chain(ordered[::-1]))
+
+
+def _drawable_goals(goals: np.ndarray, starts: np.ndarray, distance: float) -> np.ndarray:
+    """The goals with a start at least ``distance`` away: the farthest start from any point is
+    a vertex of the starts' convex hull."""
+    hull = _convex_hull(starts)
+    farthest = np.max(np.hypot(goals[:, :1] - hull[:, 0], goals[:, 1:] - hull[:, 1]), axis=1)
+    return goals[farthest >= distance]
 
 
 def _sample_point(regions: np.ndarray, rng: np.random.Generator) -> tuple[float, float]:
@@ -374,7 +415,7 @@ def _build(data, source: str) -> World:
     if not np.all(np.isfinite(pairs)):
         raise ValueError("pairs hold a non-finite number")
     clearance = float(data.get("clearance", collision_distance))
-    goal_points = start_points = np.zeros((0, 2))
+    goal_points = start_points = drawable = np.zeros((0, 2))
     if len(grid_keys) == 2:
         solids = walls + obstacles
         goal_points = _grid_points(data["goal_grid"], "goal_grid", solids, clearance)
@@ -384,6 +425,10 @@ def _build(data, source: str) -> World:
             if start_grid == "goal_grid"
             else _grid_points(start_grid, "start_grid", solids, clearance)
         )
+        distance = float(data.get("min_start_goal_distance", 0.0))
+        drawable = _drawable_goals(goal_points, start_points, distance)
+        if not len(drawable):
+            raise ValueError(f"no goal point has a start point {distance} m away")
     world = World(
         name=data["name"],
         source=source,
@@ -398,6 +443,7 @@ def _build(data, source: str) -> World:
         segments=polygon_segments(walls + obstacles),
         start_points=start_points,
         goal_points=goal_points,
+        drawable_goals=drawable,
     )
     for k, (sx, sy, _, gx, gy) in enumerate(pairs):
         if world.free_clearance(sx, sy) < collision_distance:

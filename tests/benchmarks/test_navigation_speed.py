@@ -1,7 +1,8 @@
 """Speed of the mapless-navigation simulator, next to Gymnasium ``HalfCheetah-v5`` in the same run.
 
-Targets (``shared/spec/quality.md``), both on Stage 4 (the training stage with the most walls:
-40 segments) with random actions, episode resets included:
+Targets (``shared/spec/quality.md``), both on Stage 4 (the authors' combined training room, the
+stage with the most walls: 40 segments) with random actions, episode resets (the grid sampling
+of starts and goals) included:
 
 - one env, made with ``gym.make`` as users get it: at least 1 x HalfCheetah-v5's steps/s;
 - the 256-robot vector env (``vector_entry_point``): at least 20 x HalfCheetah-v5's steps/s,

@@ -475,6 +475,14 @@ def test_paper_stages_sample_by_the_authors_rules_over_thousands_of_resets(stage
     world = gym.make(f"SnnBench/MaplessNav-Stage{stage}-v0").unwrapped._sim.worlds[0]
     assert _as_set(world.goal_points) == _as_set(goal_grid)
     assert _as_set(world.start_points) == _as_set(start_grid)
+    drawable = [  # goals with some start far enough, by brute force (1000 goals at a time)
+        g[
+            np.max(np.linalg.norm(g[:, None] - start_grid[None], axis=-1), axis=1)
+            >= rules["min_distance"]
+        ]
+        for g in np.array_split(goal_grid, len(goal_grid) // 1000 + 1)
+    ]
+    assert _as_set(world.drawable_goals) == _as_set(np.concatenate(drawable))
     envs = gym.make_vec(
         f"SnnBench/MaplessNav-Stage{stage}-v0",
         num_envs=500,
@@ -534,7 +542,7 @@ def test_paper_stage_layouts_equal_the_authors_data_polygon_for_polygon():
 
 
 @pytest.mark.slow
-def test_the_authors_sddpg_beats_their_ddpg_on_the_default_test_world():
+def test_the_authors_sddpg_beats_their_ddpg_on_the_default_test_world(one_thread):
     """Their released actors on all 200 pairs of ``SnnBench/MaplessNav-Test-v0`` (seed 0 for
     SDDPG's input spikes): SDDPG >= 190 goals and more than DDPG (Tang et al., IROS 2020,
     recorded 198 vs 184 in Gazebo; this simulator gives 195 vs 177)."""
@@ -744,7 +752,7 @@ BROKEN = {
     ),
     "grid pair impossible": (
         json.dumps({**GRID_WORLD, "min_start_goal_distance": 50}),
-        "no goal point with a start point",
+        "no goal point has a start point",
     ),
     "negative collision distance": (
         json.dumps({**VALID, "collision_distance": -1}),

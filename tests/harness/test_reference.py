@@ -54,11 +54,11 @@ def test_published_popsan_scores_over_9000_on_halfcheetah_over_3_seeds(tmp_path,
 
 
 @pytest.mark.slow
-def test_published_sddpg_reaches_at_least_as_many_goals_as_their_ddpg(tmp_path, one_thread):
-    """Both released navigation actors on all 200 fixed pairs of the test world (in order, the
-    ``eval_pairs`` rule). Tang et al. (IROS 2020) recorded SDDPG 198 and DDPG 184 in Gazebo;
-    on today's generated test world both reach nearly every goal, so this checks SDDPG >= DDPG
-    and >= 190 (the paper's own world makes the difference; see the navigation-worlds issue)."""
+def test_published_sddpg_reaches_more_goals_than_their_ddpg(tmp_path, one_thread):
+    """Both released navigation actors on all 200 fixed pairs of the test world, the authors'
+    own evaluation world (in order, the ``eval_pairs`` rule). Tang et al. (IROS 2020) recorded
+    SDDPG 198 and DDPG 184 in Gazebo; their world ranks them the same way here, so this checks
+    SDDPG >= 190 and strictly more than DDPG."""
     rates = {}
     for agent in ("published-sddpg", "published-ddpg-nav"):
         _need(agent)
@@ -67,7 +67,7 @@ def test_published_sddpg_reaches_at_least_as_many_goals_as_their_ddpg(tmp_path, 
         rates[agent] = metrics["scores"]["success_rate"]
         assert metrics["scores"]["energy"]
     assert rates["published-sddpg"] * 200 >= 190
-    assert rates["published-sddpg"] >= rates["published-ddpg-nav"]
+    assert rates["published-sddpg"] > rates["published-ddpg-nav"]
 
 
 def test_missing_weights_skip_the_cell_and_name_the_paths(tmp_path, monkeypatch):
