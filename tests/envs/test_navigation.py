@@ -294,7 +294,7 @@ def go_to_goal(obs: np.ndarray) -> np.ndarray:
 GO_TO_GOAL_BOUNDS = {1: (0.9, 1.0), 2: (0.0, 0.5), 3: (0.0, 0.1), 4: (0.0, 0.5)}
 """Success-rate bounds of the scripted controller per stage: it solves the free room; the
 walls of the paper's stages 2-4 stand in its straight line (measured, seed 0, 50 episodes:
-50, 8, 0 and 9 successes)."""
+50, 5, 0 and 6 successes)."""
 
 
 @pytest.mark.parametrize("stage", [1, 2, 3, 4])
