@@ -163,7 +163,8 @@ def update_readme(readme: str | Path, paths: Sequence[str | Path]) -> Path:
             f"{readme}: needs the lines {README_BEGIN!r} and {README_END!r} (in this order)"
         )
     boards = [Board(Path(p), leaderboard.load(p)) for p in paths]
-    body = markdown(boards, level=2).split("\n", 1)[1].strip()  # the README has its own title
+    # without the page's title and its note on index.html (the README has its own)
+    body = markdown(boards, level=2).split("\n", 3)[3].strip()
     new = text[: begin + len(README_BEGIN)] + "\n" + body + "\n" + text[end:]
     leaderboard.write_atomic(readme, new)
     return readme
