@@ -8,7 +8,8 @@ Both run :func:`run_guarded` on each (cell, folder) job, so both leave the same 
   forked torch or MuJoCo state), one fresh process per cell (``max_tasks_per_child=1``, so a
   cell's peak memory is its own), one torch thread each, ``workers`` processes at once
   (default: the number of cores). A worker that dies (killed, out of memory) fails its cell,
-  not the run.
+  not the run. An interrupted run (Ctrl-C, SIGTERM) terminates its workers; their cells keep
+  their last checkpoint for ``--resume``.
 - ``ray``: each cell is a ``ray.remote(num_cpus=1)`` task on a local Ray runtime started here
   with ``workers`` CPUs, or on an existing cluster (``address``, e.g. ``"auto"``). The cell
   writes its folder where the task runs, so on a multi-machine cluster the run folder must be
@@ -103,19 +104,30 @@ def _run_local(jobs, workers: int, on_poll) -> list[Outcome]:
     ) as pool:
         futures = {pool.submit(run_guarded, cell, folder): folder for cell, folder in jobs}
         pending = set(futures)
-        while pending:
-            done, pending = cf.wait(pending, timeout=POLL_S)
-            for future in done:
-                folder = futures[future]
-                try:
-                    outcomes[folder] = future.result()
-                except Exception as exc:  # the worker process died (killed, out of memory)
-                    message = f"worker process died: {type(exc).__name__}: {exc}"
-                    write_json(Path(folder) / ERROR_FILE, {"error": message, "traceback": None})
-                    outcomes[folder] = Outcome(folder, False, message)
-            if on_poll is not None:
-                on_poll()
+        try:
+            _wait_local(futures, pending, outcomes, on_poll)
+        except BaseException:  # interrupted (Ctrl-C, SIGTERM): stop the cells, keep checkpoints
+            for process in list(pool._processes.values()):  # noqa: SLF001  (no public handle)
+                process.terminate()
+            pool.shutdown(wait=False, cancel_futures=True)
+            raise
     return [outcomes[folder] for _, folder in jobs]
+
+
+def _wait_local(futures, pending, outcomes: dict[str, Outcome], on_poll) -> None:
+    """Collect the pool's outcomes as cells finish, polling the display in between."""
+    while pending:
+        done, pending = cf.wait(pending, timeout=POLL_S)
+        for future in done:
+            folder = futures[future]
+            try:
+                outcomes[folder] = future.result()
+            except Exception as exc:  # the worker process died (killed, out of memory)
+                message = f"worker process died: {type(exc).__name__}: {exc}"
+                write_json(Path(folder) / ERROR_FILE, {"error": message, "traceback": None})
+                outcomes[folder] = Outcome(folder, False, message)
+        if on_poll is not None:
+            on_poll()
 
 
 def _run_ray(jobs, workers: int, address: str | None, on_poll) -> list[Outcome]:

@@ -26,7 +26,9 @@ from __future__ import annotations
 
 import argparse
 import shutil
+import signal
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import Any, NoReturn
@@ -383,6 +385,11 @@ def _write_leaderboards(args, run_dir: Path, suite: str, budget: str, finished) 
     return entries
 
 
+def _exit_on_sigterm(signum: int, _frame) -> None:
+    """SIGTERM as an exception, so that the backends stop their workers on the way out."""
+    raise SystemExit(128 + signum)
+
+
 def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     if args.list:
@@ -392,11 +399,16 @@ def main(argv: list[str] | None = None) -> int:
     from .runs import RunError
     from .suites import ConfigError
 
+    in_main_thread = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _exit_on_sigterm) if in_main_thread else None
     try:
         return _execute(args)
     except (ConfigError, RunError, LeaderboardError) as exc:
         print(f"python -m snn_bench.run: error: {exc}", file=sys.stderr)
         return 2
+    finally:
+        if in_main_thread:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

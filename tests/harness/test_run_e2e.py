@@ -218,3 +218,65 @@ def test_leaderboard_merge_and_publish_copy_traces(tmp_path):
     trace = board["entries"][0]["trace"]
     assert trace and (target.parent / trace).exists()
     assert json.loads((target.parent / trace).read_text())["steps"] > 0
+
+
+def _children(pid: int) -> list[int]:
+    found = []
+    for stat in Path("/proc").glob("[0-9]*/stat"):
+        try:
+            fields = stat.read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        if int(fields[1]) == pid:
+            found.append(int(stat.parent.name))
+    return found
+
+
+@pytest.mark.slow
+def test_sigterm_stops_the_workers_and_keeps_the_checkpoint(tmp_path):
+    """SIGTERM to the run (as a scheduler or a user's kill sends): the worker processes end
+    with it instead of training on as orphans, and the cell resumes from its checkpoint."""
+    out = tmp_path / "runs"
+    process = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "snn_bench.run",
+            "--env",
+            "SnnBench/MaplessNav-Stage1-v0",
+            "--agent",
+            "ddpg-nav",
+            "--budget",
+            "smoke",
+            "--steps",
+            "20000",
+            "--workers",
+            "1",
+            "--out",
+            str(out),
+        ],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=ENV,
+    )
+    try:
+        _wait_for(
+            lambda: out.exists() and any(out.glob("*/*/checkpoint/state.json")), 300, "a checkpoint"
+        )
+        workers = [
+            p
+            for p in _children(process.pid)
+            if "spawn_main" in Path(f"/proc/{p}/cmdline").read_text()
+        ]
+        assert workers
+        process.terminate()
+        process.wait(60)
+        _wait_for(
+            lambda: not any(Path(f"/proc/{p}").exists() for p in workers), 30, "the workers to end"
+        )
+    finally:
+        if process.poll() is None:
+            process.kill()
+    (state,) = out.glob("*/*/checkpoint/state.json")
+    assert read_json(state)["steps"] > 0
+    assert not list(out.glob("*/*/metrics.json"))
