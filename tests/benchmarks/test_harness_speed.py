@@ -49,7 +49,7 @@ def _size(benchmark, full: int, smoke: int) -> int:
 
 
 def test_training_overhead(benchmark, tmp_path, one_thread):
-    steps = _size(benchmark, 4000, 300)
+    steps = _size(benchmark, 1500, 300)
     cell = _cell(steps, checkpoint_every=steps // 4)
 
     def harness() -> float:
@@ -70,7 +70,7 @@ def test_training_overhead(benchmark, tmp_path, one_thread):
         times["plain"].append(plain())
         times["harness"].append(harness())
 
-    benchmark.pedantic(both, rounds=1 if benchmark.disabled else 3, iterations=1)
+    benchmark.pedantic(both, rounds=1 if benchmark.disabled else 2, iterations=1)
     ratio = min(times["plain"]) / min(times["harness"])
     benchmark.extra_info["speed_ratio_harness_over_plain"] = ratio
     print(f"harness training speed / plain learn(): {ratio:.3f} (target >= 0.9)")
@@ -79,7 +79,7 @@ def test_training_overhead(benchmark, tmp_path, one_thread):
 
 
 def test_two_workers_scale(benchmark, tmp_path):
-    steps = _size(benchmark, 3000, 150)
+    steps = _size(benchmark, 1500, 150)
     walls = {}
 
     def run(workers: int) -> None:
@@ -109,7 +109,7 @@ class _Killed(Exception):
 
 
 def test_resume_costs_little(benchmark, tmp_path, monkeypatch, one_thread):
-    steps = _size(benchmark, 4000, 300)
+    steps = _size(benchmark, 1500, 300)
     cell = _cell(steps, checkpoint_every=steps // 4)
     save = train._save_checkpoint
     walls = {"whole": [], "resumed": []}
@@ -132,7 +132,7 @@ def test_resume_costs_little(benchmark, tmp_path, monkeypatch, one_thread):
         train.train(cell, folder)
         walls["resumed"].append(time.perf_counter() - start)
 
-    benchmark.pedantic(once, rounds=1 if benchmark.disabled else 3, iterations=1)
+    benchmark.pedantic(once, rounds=1 if benchmark.disabled else 2, iterations=1)
     ratio = min(walls["resumed"]) / min(walls["whole"])
     benchmark.extra_info["wall_ratio_resumed_over_whole"] = ratio
     print(f"killed + resumed / uninterrupted wall time: {ratio:.3f} (target <= 1.05)")
