@@ -107,8 +107,9 @@ Info
 Arguments
     ``world`` (``MaplessNavEnv``, default ``"stage1"``): a built-in world (``"stage1"`` ...
     ``"stage4"``, ``"test"``, ``"generated-test"``, ``"drawn-stage1"`` ... ``"drawn-stage4"``),
-    a path to a world file (``.json``/``.yaml``) or a mapping in the same format. ``goal_reward`` (30.0), ``collision_reward`` (-20.0),
-    ``progress_reward_weight`` (15.0), ``goal_radius`` (0.5 m); ``collision_distance``
+    a path to a world file (``.json``/``.yaml``) or a mapping in the same format.
+    ``goal_reward`` (30.0), ``collision_reward`` (-20.0), ``progress_reward_weight`` (15.0),
+    ``goal_radius`` (0.5 m); ``collision_distance``
     (``None``: the world's value; a number overrides it); ``lidar_max_range`` (10.0 m);
     ``lidar_noise`` (False), ``lidar_noise_std`` (0.01 m); ``render_mode`` (``None`` or
     ``"rgb_array"``); ``render_size`` (480, pixels of the square image).
