@@ -30,6 +30,17 @@ def _run(*args: str, timeout: float = 600) -> subprocess.CompletedProcess:
     )
 
 
+def _start(*args: str, **popen: object) -> subprocess.Popen:
+    """``python -m snn_bench.run ARGS`` started in the background, its output discarded."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "snn_bench.run", *args],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        env=ENV,
+        **popen,
+    )
+
+
 def _only_run(out: Path) -> Path:
     (run,) = [p for p in out.iterdir() if p.is_dir()]
     return run
@@ -89,22 +100,8 @@ def test_sigkill_loses_at_most_one_checkpoint_interval_and_resume_finishes(tmp_p
         "      - {agent: ddpg-nav, label: first, overrides: {learning_starts: 50}}\n"
         "      - {agent: ddpg-nav, label: second, overrides: {learning_starts: 60}}\n"
     )
-    process = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "snn_bench.run",
-            "--config",
-            str(config),
-            "--workers",
-            "1",
-            "--out",
-            str(out),
-        ],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-        env=ENV,
-        start_new_session=True,
+    process = _start(
+        "--config", str(config), "--workers", "1", "--out", str(out), start_new_session=True
     )
     try:
         _wait_for(lambda: out.exists() and any(out.iterdir()), 60, "the run folder")
@@ -237,27 +234,19 @@ def test_sigterm_stops_the_workers_and_keeps_the_checkpoint(tmp_path):
     """SIGTERM to the run (as a scheduler or a user's kill sends): the worker processes end
     with it instead of training on as orphans, and the cell resumes from its checkpoint."""
     out = tmp_path / "runs"
-    process = subprocess.Popen(
-        [
-            sys.executable,
-            "-m",
-            "snn_bench.run",
-            "--env",
-            "SnnBench/MaplessNav-Stage1-v0",
-            "--agent",
-            "ddpg-nav",
-            "--budget",
-            "smoke",
-            "--steps",
-            "20000",
-            "--workers",
-            "1",
-            "--out",
-            str(out),
-        ],
-        stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
-        env=ENV,
+    process = _start(
+        "--env",
+        "SnnBench/MaplessNav-Stage1-v0",
+        "--agent",
+        "ddpg-nav",
+        "--budget",
+        "smoke",
+        "--steps",
+        "20000",
+        "--workers",
+        "1",
+        "--out",
+        str(out),
     )
     try:
         _wait_for(
