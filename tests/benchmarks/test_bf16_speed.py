@@ -157,9 +157,10 @@ def actors() -> _Actors:
 
 @pytest.mark.benchmark(group="bf16-actor-forward-backward-batch256")
 @KNOWN_MISS(
-    reason="known miss: PopSanActor(112, 18) in bf16 measured 10.6 x the MLP (target 6 x; fp32 "
-    "19.7 x), its bf16 dense twin alone 7.9 x: the target sits above the method's ceiling "
-    "(one run, shared 2-core machine under load, 2026-12-15)",
+    reason="known miss: PopSanActor(112, 18) in bf16 measured 8.1 x the MLP (target 6 x; fp32 "
+    "17.8 x), its bf16 dense twin alone 6.0 x: a real gap, mostly the float32 <-> bfloat16 "
+    "copies of the first layer's [1280, 1120] spikes and the encoder's kernels (quiet 2-core "
+    "machine, 2026-12-15)",
 )
 def test_popsan_bf16_forward_backward_batch256(benchmark, actors):
     """``PopSanActor(112, 18)`` in bf16, forward + backward at batch 256: <= 6 x the MLP."""
@@ -240,10 +241,10 @@ def training(request) -> tuple[str, dict[str, _Training]]:
 
 @pytest.mark.benchmark(group="bf16-training")
 @KNOWN_MISS(
-    reason="known miss: popsan-sac in bf16 measured 0.37 x sac's env-steps/s on the hexapod "
-    "(target 0.6; bf16 dense twin 0.44 x, the ceiling is below the target), popsan-td3 in bf16 "
-    "0.56 x td3 on HalfCheetah (target 0.7; twin 0.73 x); one run, shared 2-core machine "
-    "under load, 2026-12-15",
+    reason="known miss: popsan-sac in bf16 measured 0.40 x sac's env-steps/s on the hexapod "
+    "(target 0.6; bf16 dense twin 0.47 x), popsan-td3 in bf16 0.61 x td3 on HalfCheetah "
+    "(target 0.7; twin 0.69 x): both ceilings sit below their targets (quiet 2-core machine, "
+    "2026-12-15)",
 )
 def test_training_popsan_bf16(benchmark, training):
     """SB3 training, the spiking agent in bf16 against its DNN baseline, env-steps/s:

@@ -44,9 +44,6 @@ FORWARD_TARGET, BACKWARD_TARGET, TD3_TARGET, TWIN_TARGET = 6.0, 10.0, 0.5, 0.8
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
-BENCHMARKING = "not config.getoption('benchmark_disable')"
-"""An ``xfail`` condition: the targets are asserted only when benchmarks run."""
-
 
 def _mlp() -> nn.Module:
     return nn.Sequential(
@@ -124,12 +121,6 @@ def test_mlp_forward_batch1(benchmark, batch1):
 
 
 @pytest.mark.benchmark(group="popsan-forward-batch1")
-@pytest.mark.xfail(
-    BENCHMARKING,
-    strict=True,
-    reason="known miss: measured 6.9-8.7 x the MLP (target 6 x) in 5 runs on the shared 2-core "
-    "machine under load, 2026-12-15",
-)
 def test_popsan_forward_batch1(benchmark, batch1):
     """PopSAN actor forward, batch 1, no grad; target <= 6 x the MLP's."""
     benchmark(batch1.popsan_forward)
