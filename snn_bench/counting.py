@@ -2,7 +2,7 @@
 
 :class:`OpCounter` observes any ``torch.nn.Module`` (a snn-bench agent, an SB3 policy, a user's
 own network) through forward hooks (see :class:`OpCounter` for how) while it really runs in
-an environment, and reports the counts of ``shared/spec/energy.md`` *per inference* (one action
+an environment, and reports the counts listed below *per inference* (one action
 for one observation). Nothing in the model changes: the hooks only read tensors, they are
 removed when the ``with`` block ends, and between inferences the counter holds Python integers
 only. Which weights are zero is cached per layer and re-read at the start of every inference if

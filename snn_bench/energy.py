@@ -3,7 +3,7 @@
 From the operation counts that :mod:`snn_bench.counting` measures while a policy runs, this
 module estimates the energy one inference (one action) would take on neuromorphic and
 conventional hardware, the power at the env's control rate, the DNN/SNN energy ratio, and the
-time one inference would take on Loihi (``shared/spec/energy.md``).
+time one inference would take on Loihi.
 
 **What this is not.** It is an *emulation*: dynamic energy per counted operation only. It
 excludes static (leakage, idle) power, off-chip data movement, host-chip I/O and everything the

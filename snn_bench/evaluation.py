@@ -1,4 +1,4 @@
-"""The evaluation loop the harness scores every cell with (``shared/spec/harness.md``).
+"""The evaluation loop the harness scores every cell with.
 
 :func:`evaluate` runs seeded episodes of a policy in an env and returns the task metrics of
 :mod:`snn_bench.metrics`; with ``count_ops`` it also counts the policy network's operations per

@@ -1,6 +1,5 @@
 """Leaderboard files: one JSON file per suite (``leaderboards/<suite>.json``), its schema, cell
-keys, safe concurrent merges, and the papers' published rows (``shared/spec/harness.md``,
-"Leaderboard JSON").
+keys, safe concurrent merges, and the papers' published rows.
 
 File format
     ``snn_bench/data/leaderboard.schema.json`` (JSON Schema draft 2020-12): ``schema_version``
@@ -23,7 +22,7 @@ Writes
 
 Published rows
     :func:`published_entries` builds schema-valid rows from ``snn_bench/data/published.yaml``,
-    the numbers of ``shared/spec/published.md`` with their citations.
+    the seed papers' published numbers, each with its citation and table.
 
 Command line
     ``python -m snn_bench.leaderboard render [FILES...] [--out DIR]`` writes ``leaderboard.md``

@@ -1,5 +1,5 @@
 """Task metrics of an evaluation: reward, success, distance to goal, cost of transport, and
-their aggregation across seeds (``shared/spec/harness.md``, "Scoring").
+their aggregation across seeds.
 
 Small pieces with one job each: :class:`EpisodeRecorder` turns one episode's steps into an
 :class:`Episode`; the functions below summarise a list of episodes (or of per-seed values)

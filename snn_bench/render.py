@@ -1,6 +1,6 @@
 """Pages from leaderboard files: ``leaderboard.md`` (tables per suite) and one self-contained
-``index.html`` (the same tables and the plots of ``shared/spec/harness.md``, "Leaderboard
-JSON"), written by ``python -m snn_bench.leaderboard render``.
+``index.html`` (the same tables and the plots listed below), written by
+``python -m snn_bench.leaderboard render``.
 
 The HTML page has no script and fetches nothing: every plot is an inline SVG drawn with
 matplotlib (a bare :class:`matplotlib.figure.Figure`, no pyplot and no GUI backend; text as
