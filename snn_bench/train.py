@@ -42,6 +42,7 @@ Scoring (after training), into ``metrics.json``
 
 from __future__ import annotations
 
+import collections
 import math
 import pickle
 import random
@@ -88,6 +89,8 @@ CURVE_SEED = 2_000_000
 """Base seed of the learning-curve evaluations."""
 PROGRESS_EVERY_S = 2.0
 """How often a training cell rewrites ``progress.json``."""
+RATE_WINDOW_S = 30.0
+"""The window of the steps/s in ``progress.json`` (at least this long, from its writes)."""
 TRACE_STEPS = 400
 """Steps of the analysis trace (bounded so that ``trace.json`` stays small)."""
 SPIKING_NETWORKS = (PopSanActor, SddpgActor, RateSNN)
@@ -160,29 +163,33 @@ class EpisodeTerms(gym.Wrapper):
 
 class _Progress(BaseCallback):
     """Writes ``progress.json`` every :data:`PROGRESS_EVERY_S` seconds and stops training at
-    ``max_episodes`` finished episodes."""
+    ``max_episodes`` finished episodes.
+
+    Its steps/s is the rate over the last :data:`RATE_WINDOW_S` seconds, so that the display's
+    ETA follows the current phase (an off-policy agent's random warm-up runs many times faster
+    than its learning steps)."""
 
     def __init__(self, cell_dir: Path, state: dict[str, Any], cell: Cell) -> None:
         super().__init__()
         self.cell_dir, self.state, self.cell = cell_dir, state, cell
         self._last = 0.0
-        self._t0 = time.perf_counter()
-        self._steps0 = state["steps"]
+        self._samples: collections.deque[tuple[float, int]] = collections.deque()
 
     def _on_step(self) -> bool:
         dones = self.locals.get("dones")
         if dones is not None:
             self.state["episodes"] += int(np.sum(dones))
         now = time.perf_counter()
+        if not self._samples:
+            self._samples.append((now, self.num_timesteps))
         if now - self._last >= PROGRESS_EVERY_S:
             self._last = now
-            write_progress(
-                self.cell_dir,
-                self.state,
-                self.cell,
-                self.num_timesteps,
-                (self.num_timesteps - self._steps0) / max(now - self._t0, 1e-9),
-            )
+            self._samples.append((now, self.num_timesteps))
+            while len(self._samples) > 2 and now - self._samples[1][0] >= RATE_WINDOW_S:
+                self._samples.popleft()
+            then, steps_then = self._samples[0]
+            rate = (self.num_timesteps - steps_then) / max(now - then, 1e-9)
+            write_progress(self.cell_dir, self.state, self.cell, self.num_timesteps, rate)
         return self.cell.max_episodes is None or self.state["episodes"] < self.cell.max_episodes
 
 

@@ -164,3 +164,24 @@ def test_pair_worlds_play_their_pairs_in_order():
         _, info = env.reset(seed=seed)
         pairs.append(info["pair"])
     assert pairs == [0, 1, 2]
+
+
+def test_progress_rate_follows_the_current_phase(tmp_path, monkeypatch):
+    """``progress.json``'s steps/s is the rate over the last ``RATE_WINDOW_S`` seconds: after a
+    fast phase (1,000 steps/s for 60 s) and a slow one (10 steps/s for 60 s) it reads 10, not
+    the cell's average (505), so the ETA shown follows the learning phase."""
+    clock = {"now": 0.0}
+    monkeypatch.setattr(train.time, "perf_counter", lambda: clock["now"])
+    cell = _cell("ddpg-nav")
+    callback = train._Progress(tmp_path, {"episodes": 0, "curve": {"mean": []}}, cell)
+    callback.locals = {}
+    steps = 0
+    for rate in (1000, 10):
+        for _ in range(int(60 / train.PROGRESS_EVERY_S)):
+            clock["now"] += train.PROGRESS_EVERY_S
+            steps += int(rate * train.PROGRESS_EVERY_S)
+            callback.num_timesteps = steps
+            callback._on_step()
+    progress = read_json(tmp_path / "progress.json")
+    assert progress["steps"] == steps == 60600
+    assert progress["steps_per_s"] == pytest.approx(10, rel=0.05)
