@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 
 from snn_bench import suites
@@ -153,3 +155,29 @@ def _cell(**changes) -> suites.Cell:
 def test_check_cells_names_the_bad_value(changes, match):
     with pytest.raises(suites.ConfigError, match=match):
         suites.check_cells([_cell(**changes)])
+
+
+CONFIGS = sorted((Path(__file__).parents[2] / "leaderboards" / "configs").glob("*.yaml"))
+
+
+@pytest.mark.parametrize("path", CONFIGS, ids=[p.stem for p in CONFIGS])
+def test_leaderboard_configs_run_cells_of_their_suite(path):
+    """Each config the committed leaderboards were run from (``leaderboards/configs``) runs cells
+    of the shipped suite it is named for, identical to the suite's own (same key, steps and
+    evaluation), so that its rows are that suite's rows; the only cells outside the suite are
+    the ones whose agent override is ``precision`` (the bf16 learning study)."""
+    config = suites.load_suite(path)
+    shipped = {
+        (c.key, c.seed): c
+        for c in suites.expand(
+            suites.load_suite(config.name), suites.get_budget(config.budget), range(10)
+        )
+    }
+    cells = suites.expand(config, suites.get_budget(config.budget))
+    assert cells
+    for cell in cells:
+        if "precision" in cell.agent_overrides:
+            continue
+        twin = shipped.get((cell.key, cell.seed))
+        assert twin is not None, f"{path.name}: {cell.key} is not a cell of suite {config.name}"
+        assert cell.to_dict() | {"label": twin.label} == twin.to_dict(), cell.key
