@@ -69,6 +69,12 @@ MAX_POINTS = 1000
 PHASE_ALPHA = 0.6
 """The alpha of the paper's phase portraits (Naya et al. 2021, Figs. 5-7): drawn first."""
 
+WALKED_NOTE = (
+    "walked: in measured rows, the share of evaluation episodes that walked by the harness's "
+    "rule (`snn_bench.envs.hexapod.walked`); in the papers' rows, yes or X (did not walk)."
+)
+"""What the tables' ``walked`` column holds, said in the introduction of both pages."""
+
 _SNN_COLOR = "tab:orange"
 _DNN_COLOR = "tab:blue"
 _NAMESPACE = "SnnBench/"
@@ -182,6 +188,7 @@ _MEASURED_HEADER = (
     "reward",
     "success",
     "CoT",
+    "walked",
     "reward w/o survival",
     "8-bit reward",
     "energy / inference",
@@ -222,6 +229,7 @@ def _measured_table(entries: Sequence[dict]) -> list[list[str]]:
             _aggregate(e["metrics"]["reward"]),
             _aggregate(e["metrics"]["success_rate"]),
             _aggregate(e["metrics"]["cot"]),
+            _aggregate(e["metrics"]["walked_rate"]),
             _aggregate(e["metrics"]["reward_without_survival"]),
             _aggregate(e["metrics"]["quantized_reward"]),
             _energy_text(e, preferred_only=True),
@@ -261,7 +269,7 @@ def markdown(boards: Sequence[Board], level: int = 1) -> str:
     lines = [f"{h1} snn-bench leaderboards", ""]
     lines.append(
         f"Plots: `{HTML_NAME}` beside this file. Published rows are the papers' "
-        "numbers (other simulators and budgets), not measurements of this package."
+        "numbers (other simulators and budgets), not measurements of this package. " + WALKED_NOTE
     )
     for board in boards:
         data = board.data
@@ -319,7 +327,7 @@ def html_page(boards: Sequence[Board], figures: Sequence[Sequence[Plot]]) -> str
         f"<style>{_STYLE}</style></head><body>",
         "<h1>snn-bench leaderboards</h1>",
         "<p>Published rows are the papers' numbers (other simulators and budgets), kept apart "
-        "from the measured rows and drawn as such.</p>",
+        f"from the measured rows and drawn as such. {html.escape(WALKED_NOTE)}</p>",
     ]
     for board, plots_of_board in zip(boards, figures, strict=True):
         data = board.data
