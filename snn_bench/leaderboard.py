@@ -292,13 +292,17 @@ def merge(
     suite: str,
     budget: str,
     *,
+    replace_published: bool = False,
     lock_timeout_s: float = LOCK_TIMEOUT_S,
 ) -> dict:
     """Merge ``entries`` into the leaderboard file at ``path`` (created with its folder if
     missing) and return the document written.
 
     Under ``filelock.FileLock(path + ".lock")``: load the file (or start an empty one for
-    ``suite``), replace the entries with the same ``(key, source)``, append the others, sort
+    ``suite``), drop its published rows if ``replace_published`` (``entries`` then carry the
+    current ones, :func:`published_entries`: a row whose key changed in ``published.yaml``
+    leaves no stale copy), replace the entries with the same ``(key, source)``, append the
+    others, sort
     (measured rows first, then published; each by key), set ``generated_at`` to now and
     ``budget`` to ``budget``, validate, and replace the file atomically.
 
@@ -322,7 +326,12 @@ def merge(
                     f"{path}: $.suite: the file is suite {data['suite']!r}, not {suite!r}"
                 )
             replaced = {(e["key"], e["source"]) for e in new}
-            kept = [e for e in data["entries"] if (e["key"], e["source"]) not in replaced]
+            kept = [
+                e
+                for e in data["entries"]
+                if (e["key"], e["source"]) not in replaced
+                and not (replace_published and e["source"] == "published")
+            ]
             data["entries"] = sorted(
                 kept + new, key=lambda e: (SOURCES.index(e["source"]), e["key"])
             )

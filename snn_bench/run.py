@@ -82,7 +82,8 @@ def build_parser() -> argparse.ArgumentParser:
     where.add_argument(
         "--publish",
         action="store_true",
-        help="merge the results (and the papers' published rows) into leaderboards/<suite>.json",
+        help="merge the results into leaderboards/<suite>.json, with the papers' published rows "
+        "(which replace the file's)",
     )
     parser.add_argument(
         "--list",
@@ -381,7 +382,7 @@ def _write_leaderboards(args, run_dir: Path, suite: str, budget: str, finished) 
             published.append(entry)
         if args.publish:
             published += leaderboard.published_entries(suite)
-        leaderboard.merge(target, published, suite, budget)
+        leaderboard.merge(target, published, suite, budget, replace_published=args.publish)
     return entries
 
 

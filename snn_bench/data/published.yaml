@@ -185,55 +185,72 @@ groups:
       quick: {}
     notes: >-
       Table I: learning rate 15e-5, 10,000 max timesteps, proximity 0.2, discount 0.99, 8 tries
-      per episode, 2,500 start timesteps, batch 256; normalised inputs. Success rate and
+      per episode, 2,500 start timesteps, batch 256; normalised inputs (the Table II rows carry
+      the env kwargs of that setting, so they sit beside the reach suite's cells of it). Success rate and
       average final distance at the end of training; "NA" distances are null.
     rows:
       - {agent: snn-td3-poisson, label: TD3 Poisson small T=8, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: small, timesteps: 8}},
          metrics: {success_rate: {n: 1, mean: 0.10, std: null}, distance_to_goal: {n: 1, mean: 3.952, std: null}}}
       - {agent: snn-td3-poisson, label: TD3 Poisson small T=16, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: small, timesteps: 16}},
          metrics: {success_rate: {n: 1, mean: 0.15, std: null}, distance_to_goal: {n: 1, mean: 3.736, std: null}}}
       - {agent: snn-td3-poisson, label: TD3 Poisson large T=8, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: large, timesteps: 8}},
          metrics: {success_rate: {n: 1, mean: 0.20, std: null}, distance_to_goal: {n: 1, mean: 3.979, std: null}}}
       - {agent: snn-td3-poisson, label: TD3 Poisson large T=16, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: large, timesteps: 16}},
          metrics: {success_rate: {n: 1, mean: 0.28, std: null}, distance_to_goal: {n: 1, mean: 3.435, std: null}}}
       - {agent: snn-td3-linif, label: TD3 Linear+IF small T=4, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: small, timesteps: 4}},
          metrics: {success_rate: {n: 1, mean: 0.04, std: null}, distance_to_goal: {n: 1, mean: 4.002, std: null}}}
       - {agent: snn-td3-linif, label: TD3 Linear+IF small T=8, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: small, timesteps: 8}},
          metrics: {success_rate: {n: 1, mean: 0.00, std: null}, distance_to_goal: {n: 1, mean: 4.656, std: null}}}
       - {agent: snn-td3-linif, label: TD3 Linear+IF large T=4, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: large, timesteps: 4}},
          metrics: {success_rate: {n: 1, mean: 0.17, std: null}, distance_to_goal: {n: 1, mean: 4.329, std: null}}}
       - {agent: snn-td3-linif, label: TD3 Linear+IF large T=8, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: large, timesteps: 8}},
          metrics: {success_rate: {n: 1, mean: 0.20, std: null}, distance_to_goal: {n: 1, mean: 3.902, std: null}}}
       - {agent: snn-a2c-poisson, label: A2C Poisson small T=8, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: small, timesteps: 8}},
          metrics: {success_rate: {n: 1, mean: 0.24, std: null}, distance_to_goal: {n: 1, mean: 3.494, std: null}}}
       - {agent: snn-a2c-poisson, label: A2C Poisson small T=16, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: small, timesteps: 16}},
          metrics: {success_rate: {n: 1, mean: 0.04, std: null}, distance_to_goal: {n: 1, mean: 6.562, std: null}}}
       - {agent: snn-a2c-poisson, label: A2C Poisson large T=8, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: large, timesteps: 8}},
          metrics: {success_rate: {n: 1, mean: 0.00, std: null}}}
       - {agent: snn-a2c-poisson, label: A2C Poisson large T=16, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: large, timesteps: 16}},
          metrics: {success_rate: {n: 1, mean: 0.04, std: null}}}
       - {agent: snn-a2c-linif, label: A2C Linear+IF small T=4, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: small, timesteps: 4}},
          metrics: {success_rate: {n: 1, mean: 0.00, std: null}}}
       - {agent: snn-a2c-linif, label: A2C Linear+IF small T=8, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: small, timesteps: 8}},
          metrics: {success_rate: {n: 1, mean: 0.28, std: null}, distance_to_goal: {n: 1, mean: 3.514, std: null}}}
       - {agent: snn-a2c-linif, label: A2C Linear+IF large T=4, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: large, timesteps: 4}},
          metrics: {success_rate: {n: 1, mean: 0.00, std: null}}}
       - {agent: snn-a2c-linif, label: A2C Linear+IF large T=8, paper_table: Table II, steps: 10000,
+         env_kwargs: {proximity: 0.2, tries_per_episode: 8},
          agent_overrides: {policy_kwargs: {size: large, timesteps: 8}},
          metrics: {success_rate: {n: 1, mean: 0.00, std: null}}}
       - agent: snn-td3-linif

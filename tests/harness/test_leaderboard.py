@@ -255,6 +255,27 @@ def test_merge_replaces_same_key_and_source_and_appends_the_rest(tmp_path):
     assert len(again["entries"]) == 3 + len(published)
 
 
+def test_merge_replace_published_drops_stale_published_rows_only(tmp_path):
+    """With ``replace_published`` (what ``--publish`` does), published rows no longer in
+    ``published.yaml`` (here: one whose key changed) are dropped; measured rows stay."""
+    path = tmp_path / "board.json"
+    published = leaderboard.published_entries("hexapod-alpha")
+    row = published[0]
+    stale = {**row, "budget": "paper-old"}
+    stale["key"] = leaderboard.cell_key(
+        row["env_id"], row["env_kwargs"], row["agent"], row["agent_overrides"], "paper-old"
+    )
+    measured = measured_entry(HEXAPOD, "sac", env_kwargs={"alpha": 0.8})
+    leaderboard.merge(path, [measured, stale, *published], "hexapod-alpha", "short")
+    assert len(leaderboard.load(path)["entries"]) == 2 + len(published)
+    kept = leaderboard.merge(path, published, "hexapod-alpha", "short")
+    assert stale["key"] in {e["key"] for e in kept["entries"]}
+    data = leaderboard.merge(path, published, "hexapod-alpha", "short", replace_published=True)
+    keys = [e["key"] for e in data["entries"]]
+    assert stale["key"] not in keys
+    assert keys == [measured["key"], *sorted(e["key"] for e in published)]
+
+
 def test_merge_refuses_bad_entries_and_another_suite_leaving_the_file_alone(tmp_path):
     path = tmp_path / "board.json"
     leaderboard.merge(path, [measured_entry(HEXAPOD, "sac")], "quick", "smoke")
