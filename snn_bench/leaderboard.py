@@ -15,8 +15,9 @@ File format
 
 Writes
     :func:`merge` is the only writer: under a ``filelock`` lock beside the file it loads the
-    current file (refusing a corrupt or invalid one, which it leaves untouched), replaces the
-    entries with the same ``(key, source)``, appends the others, validates the result and
+    current file (refusing a corrupt or invalid one, which it leaves untouched), drops its
+    published rows when asked to (``--publish`` brings the current ones), replaces the entries
+    with the same ``(key, source)``, appends the others, validates the result and
     replaces the file atomically (temporary file in the same folder, then ``os.replace``), so
     two runs merging at once both land and a reader never sees half a file.
 
