@@ -69,7 +69,11 @@ def build_parser() -> argparse.ArgumentParser:
         metavar="K=V",
         help="hyperparameter overrides for every agent, values as YAML (e.g. learning_starts=1000)",
     )
-    what.add_argument("--budget", help="smoke, short or paper (default: the suite's)")
+    what.add_argument(
+        "--budget",
+        help="smoke, short, paper or paper-200k; --list says what each holds "
+        "(default: the suite's)",
+    )
     what.add_argument("--steps", type=int, help="training steps per cell (overrides the budget)")
     what.add_argument("--seeds", type=int, nargs="+", help="seeds (default: the suite's)")
     what.add_argument("--resume", metavar="DIR", help="continue the run in DIR")
@@ -123,8 +127,10 @@ def list_everything() -> str:
         count = len(suites.expand(suite, suites.get_budget(suite.budget)))
         lines.append(f"  {name:<14} {count:>3} cells  {' '.join(suite.description.split())}")
     lines += ["", "Budgets (--budget; snn_bench/data/budgets.yaml):"]
-    for name, budget in suites.load_budgets().items():
-        lines.append(f"  {name:<8} {budget.description}")
+    budgets = suites.load_budgets()
+    width = max(map(len, budgets))
+    for name, budget in budgets.items():
+        lines.append(f"  {name:<{width}} {budget.description}")
     lines += ["", "Energy profiles (per op; snn_bench/data/energy_profiles.yaml):"]
     for name, profile in load_profiles().items():
         lines.append(f"  {name:<12} {profile.describe()}")

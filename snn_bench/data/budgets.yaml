@@ -48,3 +48,13 @@ paper:
   eval_interval: 25000
   eval_curve_episodes: 5
   checkpoint_every: 25000
+paper-200k:
+  description: "200k steps per cell, the hexapod seed paper's first checkpoint: hours per cell on 2 cores"
+  # Naya et al., IEEE Access 2021, Tables 1-2: every agent at 200k and at 500k steps; this is the
+  # first. The `paper` budget above holds the second. Every env takes the same 200k steps.
+  steps:
+    "*": 200000
+  eval_episodes: 10
+  eval_interval: 20000
+  eval_curve_episodes: 3
+  checkpoint_every: 10000

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from snn_bench import suites
+from snn_bench import leaderboard, suites
 
 SHIPPED = ("quick", "locomotion", "hexapod-alpha", "navigation", "reach")
 
@@ -76,6 +76,15 @@ def test_budget_steps_first_matching_pattern_and_suite_override():
     assert paper.steps_for("SnnBench/HalfCheetah-v0") == 1_000_000
     assert paper.max_episodes_for("SnnBench/MaplessNav-Curriculum-v0") == 1000
     assert paper.max_episodes_for("SnnBench/Hexapod-v0") is None
+
+
+def test_hexapod_published_rows_name_a_budget_with_their_step_count():
+    """The hexapod paper's Tables 1-2 rows (200k and 500k steps) name the harness budgets that
+    train that long, so a measured cell at that budget lands beside them."""
+    rows = leaderboard.published_entries("hexapod-alpha")
+    assert {row["budget"] for row in rows} == {"paper", "paper-200k"}
+    for row in rows:
+        assert suites.get_budget(row["budget"]).steps_for(row["env_id"]) == row["steps"], row["key"]
 
 
 def test_seeds_replace_the_suites_own():
