@@ -10,9 +10,11 @@ What runs
     ``--suite NAME`` (shipped: ``--list`` shows them) or ``--config FILE`` (your own suite
     YAML, same schema), or an ad-hoc grid: ``--env ID [--env-kwargs K=V ...] --agent NAME
     [--agent NAME ...] [--agent-kwargs K=V ...]``. ``--budget`` picks the budget (``smoke``,
-    ``short``, ``paper``), ``--steps`` overrides its step count for every cell, ``--seeds``
-    the suite's seeds. ``--resume DIR`` continues a run: finished cells are kept, the others
-    continue from their last checkpoint (failed ones start again).
+    ``short``, ``paper``, ``paper-200k``), ``--steps`` overrides its step count for every cell,
+    ``--seeds`` the suite's seeds, ``--only GLOB ...`` keeps the cells whose name matches (a
+    subset of a suite, whose rows still merge into that suite's leaderboard). ``--resume DIR``
+    continues a run: finished cells are kept, the others continue from their last checkpoint
+    (failed ones start again).
 
 Where it runs
     ``--backend local`` (default; ``--workers`` processes, default the number of cores) or
@@ -76,6 +78,13 @@ def build_parser() -> argparse.ArgumentParser:
     )
     what.add_argument("--steps", type=int, help="training steps per cell (overrides the budget)")
     what.add_argument("--seeds", type=int, nargs="+", help="seeds (default: the suite's)")
+    what.add_argument(
+        "--only",
+        nargs="+",
+        metavar="GLOB",
+        help="run only the cells whose name (<env>-<kwargs>-<label>-s<seed>, as in the run "
+        "folder) matches one of these shell patterns, e.g. '*alpha0.6-*td3-s0'",
+    )
     what.add_argument("--resume", metavar="DIR", help="continue the run in DIR")
     where = parser.add_argument_group("where it runs and writes")
     where.add_argument("--workers", type=int, help="cells at once (default: number of cores)")
@@ -171,9 +180,31 @@ def _plan(args: argparse.Namespace) -> tuple[str, str, list]:
         suite = suites.load_suite(args.config or args.suite or suites.DEFAULT_SUITE)
     budget = suites.get_budget(args.budget or suite.budget)
     cells = suites.expand(suite, budget, args.seeds)
+    if args.only:
+        cells = _only(cells, args.only)
     if args.steps is not None:
         cells = [_with_steps(c, args.steps) for c in cells]
     return suite.name, budget.name, cells
+
+
+def _only(cells: list, patterns: list[str]) -> list:
+    """The cells whose :meth:`~snn_bench.suites.Cell.name` matches one of ``patterns``
+    (``fnmatch``, case-sensitive), in suite order.
+
+    Raises:
+        ConfigError: a pattern that matches no cell (with the cells' names).
+    """
+    from fnmatch import fnmatchcase
+
+    from . import suites
+
+    names = [c.name for c in cells]
+    for pattern in patterns:
+        if not any(fnmatchcase(name, pattern) for name in names):
+            raise suites.ConfigError(
+                f"--only {pattern!r} matches no cell; the cells: {', '.join(names)}"
+            )
+    return [c for c in cells if any(fnmatchcase(c.name, p) for p in patterns)]
 
 
 def _with_steps(cell, steps: int):
@@ -268,7 +299,7 @@ def _execute(args: argparse.Namespace) -> int:
     from . import backends, results, runs, suites
 
     if args.resume:
-        if args.suite or args.config or args.env or args.agent or args.steps or args.seeds:
+        if any((args.suite, args.config, args.env, args.agent, args.steps, args.seeds, args.only)):
             raise suites.ConfigError(
                 "--resume DIR continues that run as it was planned; drop the other options"
             )

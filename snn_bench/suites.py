@@ -127,12 +127,18 @@ class Cell:
 
         return cell_key(self.env_id, self.env_kwargs, self.agent, self.agent_overrides, self.budget)
 
-    def folder_name(self, index: int) -> str:
-        """``<index>-<env>-<kwargs>-<label>-s<seed>``, readable and unique within a run."""
+    @property
+    def name(self) -> str:
+        """``<env>-<kwargs>-<label>-s<seed>`` (``Hexapod-v0-alpha0.8-popsan-sac-s0``): what
+        ``--only`` matches, and the run folder's name after its index."""
         env = self.env_id.split("/")[-1]
         kwargs = "".join(f"-{k}{v}" for k, v in sorted(self.env_kwargs.items()))
-        text = f"{index:03d}-{env}{kwargs}-{self.label}-s{self.seed}"
+        text = f"{env}{kwargs}-{self.label}-s{self.seed}"
         return "".join(c if c.isalnum() or c in "-_." else "_" for c in text)
+
+    def folder_name(self, index: int) -> str:
+        """``<index>-<name>``, readable and unique within a run."""
+        return f"{index:03d}-{self.name}"
 
     def to_dict(self) -> dict[str, Any]:
         """The cell as JSON-ready data."""

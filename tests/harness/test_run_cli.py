@@ -14,7 +14,7 @@ from snn_bench.agents import AGENTS
 import snn_bench
 from snn_bench import suites
 from snn_bench.energy import load_profiles
-from snn_bench.run import main
+from snn_bench.run import _plan, build_parser, main
 
 
 def test_list_names_every_env_agent_suite_budget_and_profile():
@@ -96,6 +96,14 @@ BAD_INPUTS = {
     "not a run folder": (_not_a_run, "not a run folder"),
     "env without agent": (lambda _: NAV, "--agent"),
     "bad backend": (lambda _: ["--backend", "slurm"], "slurm"),
+    "--only matching no cell": (
+        lambda _: ["--suite", "hexapod-alpha", "--only", "*alpha0.6-td4-s0"],
+        "--only '*alpha0.6-td4-s0' matches no cell; the cells: Hexapod-v0-alpha0.0-popsan-sac-s0",
+    ),
+    "--only with --resume": (
+        lambda tmp: [*_not_a_run(tmp), "--only", "*"],
+        "--resume DIR continues that run as it was planned",
+    ),
 }
 
 
@@ -120,6 +128,22 @@ def test_bad_input_exits_2_with_one_line_naming_it(case, tmp_path, capsys):
     assert len(lines) == 1, err
     assert named in lines[0]
     assert not (tmp_path / "runs").exists() or not any((tmp_path / "runs").iterdir())
+
+
+def test_only_keeps_the_matching_cells_of_the_suite_in_order():
+    args = build_parser().parse_args(
+        ["--suite", "hexapod-alpha", "--only", "*alpha1.0-*td3-s0", "*alpha0.6-*ddpg-s0"]
+    )
+    suite, budget, cells = _plan(args)
+    assert (suite, budget) == ("hexapod-alpha", "short")
+    assert [c.name for c in cells] == [
+        "Hexapod-v0-alpha0.6-popsan-ddpg-s0",
+        "Hexapod-v0-alpha0.6-ddpg-s0",
+        "Hexapod-v0-alpha1.0-popsan-td3-s0",
+        "Hexapod-v0-alpha1.0-td3-s0",
+    ]
+    whole = {c.key: c for c in _plan(build_parser().parse_args(["--suite", "hexapod-alpha"]))[2]}
+    assert all(whole[c.key] == c for c in cells)
 
 
 def test_bad_input_from_the_command_line_is_one_line_without_traceback():
