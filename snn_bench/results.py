@@ -8,8 +8,8 @@ that walked, reward without survival and walked rate (hexapod), and the 8-bit ev
 return. Energy and operation counts per inference are averaged over seeds. :func:`table`
 prints one row per entry: reward, success, CoT, synops and MACs per inference, energy per
 inference on ``loihi`` for spiking agents and on ``cpu``/``gpu``/``jetson_arm`` for DNN agents,
-and the DNN/SNN energy ratio (the DNN baseline of the same algorithm on the same env, on
-``cpu``, over the spiking agent on ``loihi``).
+and the DNN/SNN energy ratio (the DNN twin, :func:`energy_ratio`: same algorithm and
+network size on the same env, on ``cpu``, over the spiking agent on ``loihi``).
 """
 
 from __future__ import annotations
@@ -166,23 +166,50 @@ def _reward_text(entry: Mapping[str, Any], per_cell: Mapping[str, Any]) -> str:
 
 
 def energy_ratio(entry: Mapping[str, Any], entries: Sequence[Mapping[str, Any]]) -> float | None:
-    """For a spiking entry: the DNN baseline's energy per inference on ``cpu`` over this entry's
-    on ``loihi``; the baseline is the DNN entry with the same algorithm on the same env and env
-    kwargs (else any DNN entry there). None when there is none."""
+    """For a spiking entry: its DNN twin's energy per inference on ``cpu`` over this entry's on
+    ``loihi``. None when there is no twin.
+
+    The twin is a DNN entry on the same env and env kwargs: of the same algorithm if there is
+    one, and among those the network of the same size. The size is read from the counted
+    operations: a spiking network's dense-equivalent MACs per timestep (``dense_macs`` over
+    ``timesteps``) equal those of a dense network of its layers, so the twin is the DNN whose
+    ``dense_macs`` are closest to them (in ratio). A suite with two DNN sizes per algorithm (the
+    arm-reach paper's small and large networks) so pairs each spiking agent with its own size.
+    """
     if not entry["spiking"] or not entry["energy"].get("loihi"):
         return None
-    same_env = [
+    twins = [
         e
         for e in entries
         if not e["spiking"]
         and e["env_id"] == entry["env_id"]
         and e["env_kwargs"] == entry["env_kwargs"]
+        and e["energy"].get("cpu")
     ]
-    same_env.sort(key=lambda e: e["algorithm"] != entry["algorithm"])
-    for dnn in same_env:
-        if dnn["energy"].get("cpu"):
-            return dnn["energy"]["cpu"] / entry["energy"]["loihi"]
-    return None
+    if not twins:
+        return None
+    per_step = _dense_macs_per_timestep(entry)
+    twin = min(
+        twins,
+        key=lambda e: (e["algorithm"] != entry["algorithm"], _size_mismatch(per_step, e)),
+    )
+    return twin["energy"]["cpu"] / entry["energy"]["loihi"]
+
+
+def _dense_macs_per_timestep(entry: Mapping[str, Any]) -> float | None:
+    ops = entry.get("ops") or {}
+    if not ops.get("dense_macs") or not ops.get("timesteps"):
+        return None
+    return ops["dense_macs"] / ops["timesteps"]
+
+
+def _size_mismatch(per_step: float | None, dnn: Mapping[str, Any]) -> float:
+    """``|log(DNN dense MACs / the spiking network's per timestep)|``; 0 when either is
+    unknown (then every DNN of the algorithm is as good a twin, the first wins)."""
+    dense = (dnn.get("ops") or {}).get("dense_macs")
+    if not per_step or not dense:
+        return 0.0
+    return abs(float(np.log(dense / per_step)))
 
 
 def table(
