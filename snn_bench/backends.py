@@ -4,13 +4,14 @@ Both run :func:`run_guarded` on each (cell, folder) job, so both leave the same 
 (:mod:`snn_bench.runs`); the caller watches the folders' ``progress.json`` files through
 ``on_poll`` while the jobs run and gets one :class:`Outcome` per job.
 
-- ``local``: ``concurrent.futures.ProcessPoolExecutor`` with the ``spawn`` start method (no
-  forked torch or MuJoCo state), one fresh process per cell (``max_tasks_per_child=1``, so a
-  cell's peak memory is its own), one torch thread each, ``workers`` processes at once
-  (default: the number of cores). A worker that dies (killed, out of memory) fails its cell,
-  not the run. An interrupted run (Ctrl-C, SIGTERM) terminates its workers; their cells keep
-  their last checkpoint for ``--resume``.
-- ``ray``: each cell is a ``ray.remote(num_cpus=1)`` task on a local Ray runtime started here
+- ``local``: one fresh ``multiprocessing`` process per cell, started with ``spawn`` (no forked
+  torch or MuJoCo state; a cell's peak memory is its own), ``threads`` torch threads each
+  (default one), ``workers``
+  processes at once (default: the number of cores). A worker that dies (killed, out of
+  memory) fails its cell, not the run. An interrupted run (Ctrl-C, SIGTERM) terminates its
+  workers, whenever it comes (also between two cells); their cells keep their last checkpoint
+  for ``--resume``.
+- ``ray``: each cell is a ``ray.remote(num_cpus=threads)`` task on a local Ray runtime started here
   with ``workers`` CPUs, or on an existing cluster (``address``, e.g. ``"auto"``). The cell
   writes its folder where the task runs, so on a multi-machine cluster the run folder must be
   on storage every node sees (a shared file system). Ray is the optional extra
@@ -19,8 +20,8 @@ Both run :func:`run_guarded` on each (cell, folder) job, so both leave the same 
 
 from __future__ import annotations
 
-import concurrent.futures as cf
 import multiprocessing
+import multiprocessing.connection
 import os
 import traceback
 from collections.abc import Callable, Sequence
@@ -43,13 +44,14 @@ class Outcome:
     error: str | None = None
 
 
-def run_guarded(cell: dict[str, Any], cell_dir: str) -> Outcome:
-    """Run one cell (:func:`snn_bench.train.run_cell`); an exception is written to the cell's
-    ``error.json`` (message and traceback) and returned, never raised."""
+def run_guarded(cell: dict[str, Any], cell_dir: str, threads: int = 1) -> Outcome:
+    """Run one cell (:func:`snn_bench.train.run_cell` with ``threads`` torch threads); an
+    exception is written to the cell's ``error.json`` (message and traceback) and returned,
+    never raised."""
     try:
         from .train import run_cell
 
-        run_cell(cell, cell_dir)
+        run_cell(cell, cell_dir, threads)
     except Exception as exc:  # a failed cell is recorded, the others go on
         message = f"{type(exc).__name__}: {exc}"
         Path(cell_dir).mkdir(parents=True, exist_ok=True)
@@ -72,65 +74,84 @@ def run_jobs(
     workers: int | None = None,
     address: str | None = None,
     on_poll: Callable[[], None] | None = None,
+    threads: int = 1,
 ) -> list[Outcome]:
-    """Run every ``(cell, cell_dir)`` job on ``backend``; outcomes in job order.
+    """Run every ``(cell, cell_dir)`` job on ``backend``, each cell with ``threads`` torch
+    threads (a Ray task asks for as many CPUs), ``workers`` cells at once (default: the cores
+    over ``threads``); outcomes in job order.
 
     Raises:
         ValueError: unknown backend, or ``ray`` without Ray installed.
     """
-    workers = workers or default_workers()
+    workers = workers or max(1, default_workers() // threads)
     if backend == "local":
-        return _run_local(jobs, workers, on_poll)
+        return _run_local(jobs, workers, on_poll, threads)
     if backend == "ray":
-        return _run_ray(jobs, workers, address, on_poll)
+        return _run_ray(jobs, workers, address, on_poll, threads)
     raise ValueError(f"unknown backend {backend!r}; backends: {', '.join(BACKENDS)}")
 
 
-def _set_worker_env() -> None:
-    os.environ["OMP_NUM_THREADS"] = "1"
-    os.environ["MKL_NUM_THREADS"] = "1"
+def _set_worker_env(threads: int) -> None:
+    os.environ["OMP_NUM_THREADS"] = str(threads)
+    os.environ["MKL_NUM_THREADS"] = str(threads)
 
 
-def _run_local(jobs, workers: int, on_poll) -> list[Outcome]:
-    if not jobs:
-        return []
+def _run_local(jobs, workers: int, on_poll, threads: int) -> list[Outcome]:
+    """Up to ``workers`` cell processes at once, a new one as each ends; ``on_poll`` every
+    ``POLL_S`` seconds. On any exception (Ctrl-C, SIGTERM as ``SystemExit``) the running cell
+    processes are terminated and joined before it propagates."""
     context = multiprocessing.get_context("spawn")
+    waiting = list(jobs)
+    running: dict[int, tuple[Any, Any, str]] = {}  # sentinel -> (process, pipe end, folder)
     outcomes: dict[str, Outcome] = {}
-    with cf.ProcessPoolExecutor(
-        max_workers=min(workers, len(jobs)),
-        mp_context=context,
-        max_tasks_per_child=1,
-        initializer=_set_worker_env,
-    ) as pool:
-        futures = {pool.submit(run_guarded, cell, folder): folder for cell, folder in jobs}
-        pending = set(futures)
-        try:
-            _wait_local(futures, pending, outcomes, on_poll)
-        except BaseException:  # interrupted (Ctrl-C, SIGTERM): stop the cells, keep checkpoints
-            for process in list(pool._processes.values()):  # noqa: SLF001  (no public handle)
-                process.terminate()
-            pool.shutdown(wait=False, cancel_futures=True)
-            raise
+    try:
+        while waiting or running:
+            while waiting and len(running) < workers:
+                cell, folder = waiting.pop(0)
+                receive, send = context.Pipe(duplex=False)
+                process = context.Process(target=_local_job, args=(cell, folder, send, threads))
+                process.start()
+                send.close()
+                running[process.sentinel] = (process, receive, folder)
+            for sentinel in multiprocessing.connection.wait(list(running), timeout=POLL_S):
+                process, receive, folder = running.pop(sentinel)
+                process.join()
+                outcomes[folder] = _local_outcome(process, receive, folder)
+            if on_poll is not None:
+                on_poll()
+    except BaseException:  # interrupted: stop the cells, keep their checkpoints
+        for process, _, _ in running.values():
+            process.terminate()
+        for process, _, _ in running.values():
+            process.join(timeout=60)
+        raise
     return [outcomes[folder] for _, folder in jobs]
 
 
-def _wait_local(futures, pending, outcomes: dict[str, Outcome], on_poll) -> None:
-    """Collect the pool's outcomes as cells finish, polling the display in between."""
-    while pending:
-        done, pending = cf.wait(pending, timeout=POLL_S)
-        for future in done:
-            folder = futures[future]
-            try:
-                outcomes[folder] = future.result()
-            except Exception as exc:  # the worker process died (killed, out of memory)
-                message = f"worker process died: {type(exc).__name__}: {exc}"
-                write_json(Path(folder) / ERROR_FILE, {"error": message, "traceback": None})
-                outcomes[folder] = Outcome(folder, False, message)
-        if on_poll is not None:
-            on_poll()
+def _local_job(cell: dict[str, Any], cell_dir: str, send, threads: int) -> None:
+    _set_worker_env(threads)
+    send.send(run_guarded(cell, cell_dir, threads))
+    send.close()
 
 
-def _run_ray(jobs, workers: int, address: str | None, on_poll) -> list[Outcome]:
+def _local_outcome(process, receive, folder: str) -> Outcome:
+    """What the ended cell process sent, or, if it died first, a failure written to its
+    ``error.json``."""
+    if receive.poll():
+        try:
+            return receive.recv()
+        except EOFError:
+            pass
+    return _died(folder, f"worker process died (exit code {process.exitcode})")
+
+
+def _died(folder: str, message: str) -> Outcome:
+    Path(folder).mkdir(parents=True, exist_ok=True)
+    write_json(Path(folder) / ERROR_FILE, {"error": message, "traceback": None})
+    return Outcome(folder, False, message)
+
+
+def _run_ray(jobs, workers: int, address: str | None, on_poll, threads: int) -> list[Outcome]:
     try:
         import ray
     except ImportError:
@@ -143,8 +164,8 @@ def _run_ray(jobs, workers: int, address: str | None, on_poll) -> list[Outcome]:
         else:
             ray.init(num_cpus=workers, **options)
     try:
-        task = ray.remote(num_cpus=1, max_retries=0)(_ray_job)
-        refs = {task.remote(cell, folder): folder for cell, folder in jobs}
+        task = ray.remote(num_cpus=threads, max_retries=0)(_ray_job)
+        refs = {task.remote(cell, folder, threads): folder for cell, folder in jobs}
         pending = list(refs)
         outcomes: dict[str, Outcome] = {}
         while pending:
@@ -154,9 +175,7 @@ def _run_ray(jobs, workers: int, address: str | None, on_poll) -> list[Outcome]:
                 try:
                     outcomes[folder] = ray.get(ref)
                 except Exception as exc:  # the task's process died
-                    message = f"ray task died: {type(exc).__name__}: {exc}"
-                    write_json(Path(folder) / ERROR_FILE, {"error": message, "traceback": None})
-                    outcomes[folder] = Outcome(folder, False, message)
+                    outcomes[folder] = _died(folder, f"ray task died: {type(exc).__name__}: {exc}")
             if on_poll is not None:
                 on_poll()
     finally:
@@ -165,6 +184,6 @@ def _run_ray(jobs, workers: int, address: str | None, on_poll) -> list[Outcome]:
     return [outcomes[folder] for _, folder in jobs]
 
 
-def _ray_job(cell: dict[str, Any], cell_dir: str) -> Outcome:
-    _set_worker_env()
-    return run_guarded(cell, cell_dir)
+def _ray_job(cell: dict[str, Any], cell_dir: str, threads: int) -> Outcome:
+    _set_worker_env(threads)
+    return run_guarded(cell, cell_dir, threads)

@@ -18,7 +18,8 @@ What runs
 
 Where it runs
     ``--backend local`` (default; ``--workers`` processes, default the number of cores) or
-    ``--backend ray`` (``--address`` of an existing cluster, else a local Ray runtime).
+    ``--backend ray`` (``--address`` of an existing cluster, else a local Ray runtime);
+    ``--threads`` torch threads per cell (default 1).
 
 Exit status: 0 when every cell finished, 1 when a cell failed (the others still finish and are
 reported), 2 on bad input (one line on stderr naming the bad value, no traceback).
@@ -87,7 +88,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     what.add_argument("--resume", metavar="DIR", help="continue the run in DIR")
     where = parser.add_argument_group("where it runs and writes")
-    where.add_argument("--workers", type=int, help="cells at once (default: number of cores)")
+    where.add_argument(
+        "--workers", type=int, help="cells at once (default: number of cores over --threads)"
+    )
+    where.add_argument(
+        "--threads",
+        type=int,
+        default=1,
+        help="torch threads per cell (default 1: cells side by side, one per core; more for "
+        "one long cell alone)",
+    )
     where.add_argument("--backend", choices=BACKENDS, default="local")
     where.add_argument("--address", help="Ray cluster address (with --backend ray), e.g. auto")
     where.add_argument("--out", default="runs", help="folder for run folders (default: runs)")
@@ -152,8 +162,7 @@ def _plan(args: argparse.Namespace) -> tuple[str, str, list]:
 
     if args.steps is not None and args.steps <= 0:
         raise suites.ConfigError(f"--steps must be a positive number of steps, got {args.steps}")
-    if args.workers is not None and args.workers <= 0:
-        raise suites.ConfigError(f"--workers must be positive, got {args.workers}")
+
     chosen = [name for name in ("suite", "config", "env") if getattr(args, name)]
     if len(chosen) > 1:
         raise suites.ConfigError(f"choose one of --suite, --config, --env (got {chosen})")
@@ -298,6 +307,10 @@ def _execute(args: argparse.Namespace) -> int:
 
     from . import backends, results, runs, suites
 
+    if args.workers is not None and args.workers <= 0:
+        raise suites.ConfigError(f"--workers must be positive, got {args.workers}")
+    if args.threads <= 0:
+        raise suites.ConfigError(f"--threads must be positive, got {args.threads}")
     if args.resume:
         if any((args.suite, args.config, args.env, args.agent, args.steps, args.seeds, args.only)):
             raise suites.ConfigError(
@@ -341,30 +354,30 @@ def _execute(args: argparse.Namespace) -> int:
         flush=True,
     )
     display = _Display(jobs, len(cells), done_before)
+    publisher = _Publisher(args, run_dir, suite_name, budget_name, cells, folders)
+    completed = False
     try:
         backends.run_jobs(
             [(c.to_dict(), str(f)) for c, f in jobs],
             backend=args.backend,
             workers=args.workers,
             address=args.address,
-            on_poll=display.poll,
+            on_poll=lambda: (display.poll(), publisher.poll()),
+            threads=args.threads,
         )
         display.poll()
+        completed = True
     finally:
         display.close()
-    finished, failed, skipped = [], [], []
-    for cell, folder in zip(cells, folders, strict=True):
-        if (folder / runs.METRICS_FILE).exists():
-            finished.append((cell, runs.read_json(folder / runs.METRICS_FILE), folder))
-        elif (folder / runs.SKIPPED_FILE).exists():
-            skipped.append((cell, runs.read_json(folder / runs.SKIPPED_FILE)["reason"]))
-        else:
-            error = (
-                runs.read_json(folder / runs.ERROR_FILE)["error"]
-                if (folder / runs.ERROR_FILE).exists()
-                else "did not finish"
+        if not completed:
+            publisher.poll()
+            print(
+                f"snn_bench.run: interrupted; {len(publisher.published)} of {len(cells)} cells "
+                f"finished (their rows are written); continue with --resume {run_dir}",
+                file=sys.stderr,
+                flush=True,
             )
-            failed.append((cell, error))
+    finished, failed, skipped = _outcomes(cells, folders)
     entries = _write_leaderboards(args, run_dir, suite_name, budget_name, finished)
     labels = {c.key: c.label for c, _, _ in finished}
     first = {}
@@ -387,6 +400,50 @@ def _execute(args: argparse.Namespace) -> int:
         )
         return 1
     return 0
+
+
+def _outcomes(cells, folders) -> tuple[list, list, list]:
+    """(finished, failed, skipped) cells of a run: ``(cell, metrics, folder)`` for the finished,
+    ``(cell, why)`` for the others (a cell that is neither: "did not finish")."""
+    from . import runs
+
+    finished, failed, skipped = [], [], []
+    for cell, folder in zip(cells, folders, strict=True):
+        if (folder / runs.METRICS_FILE).exists():
+            finished.append((cell, runs.read_json(folder / runs.METRICS_FILE), folder))
+        elif (folder / runs.SKIPPED_FILE).exists():
+            skipped.append((cell, runs.read_json(folder / runs.SKIPPED_FILE)["reason"]))
+        else:
+            error = (
+                runs.read_json(folder / runs.ERROR_FILE)["error"]
+                if (folder / runs.ERROR_FILE).exists()
+                else "did not finish"
+            )
+            failed.append((cell, error))
+    return finished, failed, skipped
+
+
+class _Publisher:
+    """Writes the leaderboards as cells finish, not only at the end of the run: on each poll
+    where a cell has finished since the last write, the run's ``leaderboard.json`` (and the
+    ``--leaderboard`` / ``--publish`` target) get the rows of every cell finished so far. A run
+    that is cut off keeps the rows of its finished cells; a key's row holds the seeds finished
+    so far, and the next write replaces it."""
+
+    def __init__(self, args, run_dir: Path, suite: str, budget: str, cells, folders) -> None:
+        self.args, self.run_dir, self.suite, self.budget = args, run_dir, suite, budget
+        self.cells, self.folders = cells, folders
+        self.published: set[Path] = set()
+
+    def poll(self) -> None:
+        from .runs import METRICS_FILE
+
+        done = {folder for folder in self.folders if (folder / METRICS_FILE).exists()}
+        if done <= self.published:
+            return
+        finished, _, _ = _outcomes(self.cells, self.folders)
+        _write_leaderboards(self.args, self.run_dir, self.suite, self.budget, finished)
+        self.published = done
 
 
 def _target(args: argparse.Namespace, suite: str) -> Path:

@@ -175,7 +175,8 @@ def git_commit(folder: Path | None = None) -> str | None:
 
 
 def machine() -> dict[str, Any]:
-    """CPU model, core count, OS and GPU name (None without CUDA) of this machine."""
+    """CPU model, core count, OS, GPU name (None without CUDA) and this process's torch
+    threads (None without torch)."""
     cpu = platform.processor() or platform.machine()
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -184,10 +185,11 @@ def machine() -> dict[str, Any]:
                 break
     except OSError:
         pass
-    gpu = None
+    gpu = threads = None
     try:
         import torch
 
+        threads = torch.get_num_threads()
         if torch.cuda.is_available():
             gpu = torch.cuda.get_device_name(0)
     except ImportError:
@@ -198,6 +200,7 @@ def machine() -> dict[str, Any]:
         "os": platform.platform(),
         "hostname": platform.node(),
         "gpu": gpu,
+        "torch_threads": threads,
     }
 
 

@@ -592,15 +592,17 @@ def _pca2(data: np.ndarray) -> dict[str, Any]:
     }
 
 
-def run_cell(cell_data: dict[str, Any], cell_dir: str) -> dict[str, Any] | None:
+def run_cell(cell_data: dict[str, Any], cell_dir: str, threads: int = 1) -> dict[str, Any] | None:
     """Train and score one cell into ``cell_dir`` (created if missing); resume from its last
     checkpoint if it has one. A published agent (:mod:`snn_bench.reference`) is scored
     without training; if its weight files are missing the cell writes ``skipped.json`` (the
     paths looked for) and returns None. Returns what ``metrics.json`` holds.
 
-    One torch thread: cells run side by side, one per core.
+    ``threads`` torch threads (default one: cells run side by side, one per core). A resumed
+    cell continues exactly where its checkpoint was when it runs with the thread count it
+    started with; another count changes the floating-point summation order, not the method.
     """
-    torch.set_num_threads(1)
+    torch.set_num_threads(threads)
     cell = Cell.from_dict(cell_data)
     folder = Path(cell_dir)
     folder.mkdir(parents=True, exist_ok=True)

@@ -90,6 +90,7 @@ BAD_INPUTS = {
     "schema violation": (_invalid_config, "cells/0/agents"),
     "zero steps": (lambda _: [*NAV, "--agent", "sddpg", "--steps", "0"], "--steps"),
     "negative steps": (lambda _: [*NAV, "--agent", "sddpg", "--steps", "-5"], "-5"),
+    "zero threads": (lambda _: [*NAV, "--agent", "sddpg", "--threads", "0"], "--threads"),
     "unknown budget": (lambda _: ["--budget", "long"], "unknown budget 'long'"),
     "unknown suite": (lambda _: ["--suite", "quikc"], "did you mean 'quick'"),
     "unwritable output": (_unwritable_out, "cannot write the output folder"),

@@ -191,7 +191,7 @@ def test_ray_backend_writes_the_same_run_folder(tmp_path):
 
 
 @pytest.mark.slow
-def test_leaderboard_merge_and_publish_copy_traces(tmp_path):
+def test_leaderboard_merge_and_publish_copy_traces_and_threads_reach_the_cell(tmp_path):
     out = tmp_path / "runs"
     target = tmp_path / "boards" / "custom.json"
     args = (
@@ -207,11 +207,14 @@ def test_leaderboard_merge_and_publish_copy_traces(tmp_path):
         str(out),
         "--leaderboard",
         str(target),
+        "--threads",
+        "2",
     )
     assert _run(*args).returncode == 0
     assert _run(*args).returncode == 0
     board = leaderboard.load(target)
     assert len(board["entries"]) == 1  # merged by key: the second run replaced the first
+    assert board["entries"][0]["hardware"]["torch_threads"] == 2
     trace = board["entries"][0]["trace"]
     assert trace and (target.parent / trace).exists()
     assert json.loads((target.parent / trace).read_text())["steps"] > 0
@@ -269,3 +272,45 @@ def test_sigterm_stops_the_workers_and_keeps_the_checkpoint(tmp_path):
     (state,) = out.glob("*/*/checkpoint/state.json")
     assert read_json(state)["steps"] > 0
     assert not list(out.glob("*/*/metrics.json"))
+
+
+@pytest.mark.slow
+def test_rows_are_written_as_cells_finish_and_kept_when_the_run_is_cut_off(tmp_path):
+    """A short cell, then a long one (one worker): the target leaderboard has the short cell's
+    row while the long one still trains, and keeps it when the run is stopped (SIGTERM), which
+    says how to continue."""
+    config = tmp_path / "two.yaml"
+    config.write_text(
+        "name: two\ndescription: a short cell and a long one\nbudget: smoke\n"
+        'steps: {smoke: {"SnnBench/MaplessNav-Stage1-v0": 100, "*": 20000}}\n'
+        "cells:\n"
+        "  - {env: SnnBench/MaplessNav-Stage1-v0, agents: [ddpg-nav]}\n"
+        "  - {env: SnnBench/MaplessNav-Stage2-v0, agents: [ddpg-nav]}\n"
+    )
+    out, target, log = tmp_path / "runs", tmp_path / "board.json", tmp_path / "stderr.txt"
+    argv = ["--config", str(config), "--workers", "1", "--out", str(out)]
+    with log.open("w") as stderr:
+        process = subprocess.Popen(
+            [sys.executable, "-m", "snn_bench.run", *argv, "--leaderboard", str(target)],
+            stdout=subprocess.DEVNULL,
+            stderr=stderr,
+            env=ENV,
+        )
+        try:
+            _wait_for(target.exists, 300, "the first cell's row")
+            assert process.poll() is None, "the run ended before its long cell"
+            process.terminate()
+            assert process.wait(60) != 0
+        finally:
+            if process.poll() is None:
+                process.kill()
+    (row,) = leaderboard.load(target)["entries"]
+    assert row["env_id"] == "SnnBench/MaplessNav-Stage1-v0" and row["steps"] == 100
+    run = _only_run(out)
+    assert (
+        f"interrupted; 1 of 2 cells finished (their rows are written); continue with --resume {run}"
+        in log.read_text()
+    )
+    assert [e["env_id"] for e in leaderboard.load(run / "leaderboard.json")["entries"]] == [
+        "SnnBench/MaplessNav-Stage1-v0"
+    ]
