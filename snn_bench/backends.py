@@ -6,11 +6,10 @@ Both run :func:`run_guarded` on each (cell, folder) job, so both leave the same 
 
 - ``local``: one fresh ``multiprocessing`` process per cell, started with ``spawn`` (no forked
   torch or MuJoCo state; a cell's peak memory is its own), ``threads`` torch threads each
-  (default one), ``workers``
-  processes at once (default: the number of cores). A worker that dies (killed, out of
-  memory) fails its cell, not the run. An interrupted run (Ctrl-C, SIGTERM) terminates its
-  workers, whenever it comes (also between two cells); their cells keep their last checkpoint
-  for ``--resume``.
+  (default one), ``workers`` processes at once (default: the cores over ``threads``). A worker
+  that dies (killed, out of memory) fails its cell, not the run. An interrupted run (Ctrl-C,
+  SIGTERM) terminates its workers, whenever it comes (also between two cells); their cells
+  keep their last checkpoint for ``--resume``.
 - ``ray``: each cell is a ``ray.remote(num_cpus=threads)`` task on a local Ray runtime started here
   with ``workers`` CPUs, or on an existing cluster (``address``, e.g. ``"auto"``). The cell
   writes its folder where the task runs, so on a multi-machine cluster the run folder must be

@@ -162,7 +162,6 @@ def _plan(args: argparse.Namespace) -> tuple[str, str, list]:
 
     if args.steps is not None and args.steps <= 0:
         raise suites.ConfigError(f"--steps must be a positive number of steps, got {args.steps}")
-
     chosen = [name for name in ("suite", "config", "env") if getattr(args, name)]
     if len(chosen) > 1:
         raise suites.ConfigError(f"choose one of --suite, --config, --env (got {chosen})")
@@ -377,8 +376,9 @@ def _execute(args: argparse.Namespace) -> int:
                 file=sys.stderr,
                 flush=True,
             )
+    publisher.poll()
+    entries = publisher.entries
     finished, failed, skipped = _outcomes(cells, folders)
-    entries = _write_leaderboards(args, run_dir, suite_name, budget_name, finished)
     labels = {c.key: c.label for c, _, _ in finished}
     first = {}
     for cell, metrics, _ in finished:
@@ -434,6 +434,7 @@ class _Publisher:
         self.args, self.run_dir, self.suite, self.budget = args, run_dir, suite, budget
         self.cells, self.folders = cells, folders
         self.published: set[Path] = set()
+        self.entries: list[dict] = []  # the rows of the last write
 
     def poll(self) -> None:
         from .runs import METRICS_FILE
@@ -442,7 +443,9 @@ class _Publisher:
         if done <= self.published:
             return
         finished, _, _ = _outcomes(self.cells, self.folders)
-        _write_leaderboards(self.args, self.run_dir, self.suite, self.budget, finished)
+        self.entries = _write_leaderboards(
+            self.args, self.run_dir, self.suite, self.budget, finished
+        )
         self.published = done
 
 
