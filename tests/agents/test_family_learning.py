@@ -38,8 +38,8 @@ on another CPU, and a 15k-step TD3 run diverges from there. On an AMD EPYC (2026
 hopper runs above gave, seeds 0-2, ``popsan-td3`` -0.5, 37.8, 37.8 (its ``tanh`` saturated: one
 constant action) while ``td3`` passed (173.3 on seed 1). That was with one learning rate for
 actor and critic; with the agents' own actor learning rate (``actor_lr_scale`` 0.1,
-``td3.yaml``), ``popsan-td3`` gave 170.5, 38.4, 177.5, 198.7 (seeds 0-3) and ``td3`` 193.0, 174.3 (seeds
-0-1). Hence the hopper runs keep ``actor_lr_scale`` 0.1 and pass on any of three seeds.
+``td3.yaml``), ``popsan-td3`` gave 170.5, 38.4, 177.5, 198.7 (seeds 0-3) and ``td3`` 193.0,
+174.3 (seeds 0-1). Hence the hopper runs keep ``actor_lr_scale`` 0.1 and pass on any of three seeds.
 """
 
 from __future__ import annotations
