@@ -498,8 +498,10 @@ def plots(board: Board) -> list[Plot]:
 
 
 def _svg(figure: Figure, salt: str) -> str:
+    """``figure`` as inline SVG whose ids are prefixed with ``salt``. Text stays ``<text>`` (the
+    browser's sans-serif), not glyph outlines: that halves the page and keeps it searchable."""
     buffer = io.StringIO()
-    with matplotlib.rc_context({"svg.hashsalt": salt, "svg.fonttype": "path"}):
+    with matplotlib.rc_context({"svg.hashsalt": salt, "svg.fonttype": "none"}):
         figure.savefig(buffer, format="svg", metadata={"Date": None})
     text = buffer.getvalue()
     text = re.sub(r"<metadata>.*?</metadata>", "", text[text.index("<svg") :], flags=re.S)
