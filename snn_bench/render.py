@@ -542,18 +542,19 @@ def _learning_curves(board: Board) -> tuple[Figure | None, str | None]:
     rows = [e for e in rows if e["metrics"]["learning_curve"]["steps"]]
     if not rows:
         return None, "Not drawn: no measured entry has a learning curve."
-    groups = _group(rows, _env_label)
+    # One panel per env and step count: a 200k-step curve beside 20k-step ones would squeeze them.
+    groups = _group(rows, lambda e: (_env_label(e), e["steps"]))
     shown = sorted(groups)[:MAX_PANELS]
     figure, axes = _panels(len(shown))
-    for ax, env in zip(axes, shown, strict=True):
-        for entry in groups[env]:
+    for ax, (env, steps) in zip(axes, shown, strict=True):
+        for entry in groups[env, steps]:
             curve = entry["metrics"]["learning_curve"]
-            steps, mean, std = (np.asarray(curve[k], dtype=float) for k in ("steps", "mean", "std"))
+            at, mean, std = (np.asarray(curve[k], dtype=float) for k in ("steps", "mean", "std"))
             style = "-" if entry["spiking"] else "--"
-            (line,) = ax.plot(steps, mean, style, label=_series_label(entry), marker=".")
-            ax.fill_between(steps, mean - std, mean + std, alpha=0.2, color=line.get_color())
+            (line,) = ax.plot(at, mean, style, label=_series_label(entry), marker=".")
+            ax.fill_between(at, mean - std, mean + std, alpha=0.2, color=line.get_color())
         ax.set(xlabel="steps", ylabel="eval reward")
-        ax.set_title(_panel_title(groups[env][0]), fontsize="small")
+        ax.set_title(f"{_panel_title(groups[env, steps][0])}, {steps:,} steps", fontsize="small")
         ax.legend(fontsize="x-small")
     return figure, _more_note(len(groups))
 

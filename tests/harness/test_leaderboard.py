@@ -600,6 +600,18 @@ def test_render_notes_the_plots_it_cannot_draw(tmp_path):
         assert "<svg" not in body and "Not drawn" in body, name
 
 
+def test_learning_curves_of_one_env_at_two_step_counts_get_a_panel_each(tmp_path):
+    short = measured_entry(HEXAPOD, "sac", env_kwargs={"alpha": 0.8})
+    long = measured_entry(HEXAPOD, "sac", env_kwargs={"alpha": 0.8}, budget="paper-200k")
+    long["steps"] = 200_000
+    path = tmp_path / "hexapod-alpha.json"
+    leaderboard.merge(path, [short, long], "hexapod-alpha", "smoke")
+    assert leaderboard.main(["render", str(path)]) == 0
+    curves = _figures((tmp_path / "index.html").read_text())["hexapod-alpha-learning-curves"]
+    titles = re.findall(r"Hexapod-v0 alpha=0.8, ([\d,]+) steps", curves)
+    assert sorted(titles) == ["1,000", "200,000"]
+
+
 def test_render_defaults_to_every_leaderboard_beside_them(tmp_path, monkeypatch):
     folder = tmp_path / "leaderboards"
     for suite in ("reach", "navigation"):
