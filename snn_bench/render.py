@@ -51,7 +51,7 @@ import matplotlib
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
-from matplotlib.ticker import NullFormatter
+from matplotlib.ticker import EngFormatter, NullFormatter
 
 from . import leaderboard
 
@@ -554,6 +554,7 @@ def _learning_curves(board: Board) -> tuple[Figure | None, str | None]:
             (line,) = ax.plot(at, mean, style, label=_series_label(entry), marker=".")
             ax.fill_between(at, mean - std, mean + std, alpha=0.2, color=line.get_color())
         ax.set(xlabel="steps", ylabel="eval reward")
+        ax.xaxis.set_major_formatter(EngFormatter(sep=""))  # 200k, not 200000 (ticks overlap)
         ax.set_title(f"{_panel_title(groups[env, steps][0])}, {steps:,} steps", fontsize="small")
         ax.legend(fontsize="x-small")
     return figure, _more_note(len(groups))
