@@ -499,7 +499,7 @@ def plots(board: Board) -> list[Plot]:
 
 def _svg(figure: Figure, salt: str) -> str:
     """``figure`` as inline SVG whose ids are prefixed with ``salt``. Text stays ``<text>`` (the
-    browser's sans-serif), not glyph outlines: that halves the page and keeps it searchable."""
+    browser's sans-serif), not glyph outlines: the page is almost half the size, and searchable."""
     buffer = io.StringIO()
     with matplotlib.rc_context({"svg.hashsalt": salt, "svg.fonttype": "none"}):
         figure.savefig(buffer, format="svg", metadata={"Date": None})
