@@ -34,12 +34,16 @@ encoder of :mod:`.rate_snn`, reading the raw observation) stays in the network's
 
 Support: the fast path needs bfloat16 matrix units, :func:`bf16_supported` (a CPU with AMX-BF16
 or AVX512-BF16, a CUDA GPU with native bfloat16). Elsewhere a network asked for ``"bf16"``
-computes in fp32 and says so once with :func:`warnings.warn`.
+computes in fp32 and says so once with :func:`warnings.warn`. Setting the environment variable
+:data:`NO_BF16_ENV` (``SNN_BENCH_NO_BF16=1``) makes :func:`bf16_supported` answer False on any
+device, so a machine with the units behaves as one without (how the tests emulate an AVX2-only
+CPU on an AMX one).
 """
 
 from __future__ import annotations
 
 import functools
+import os
 import warnings
 
 import torch
@@ -47,6 +51,8 @@ from torch import nn
 
 PRECISIONS = ("fp32", "bf16")
 """Accepted values of a network's or policy's ``precision``."""
+NO_BF16_ENV = "SNN_BENCH_NO_BF16"
+"""Environment variable: set to ``1`` to treat every device as having no bfloat16 units."""
 
 
 def check_precision(precision: str, who: str) -> str:
@@ -59,7 +65,10 @@ def check_precision(precision: str, who: str) -> str:
 @functools.cache
 def bf16_supported(device_type: str) -> bool:
     """Whether ``device_type`` (``"cpu"``, ``"cuda"``, ...) multiplies bfloat16 matrices in
-    hardware: AMX tiles or AVX512-BF16 on a CPU, native bfloat16 on a CUDA GPU."""
+    hardware: AMX tiles or AVX512-BF16 on a CPU, native bfloat16 on a CUDA GPU. False on every
+    device when :data:`NO_BF16_ENV` is ``1`` (read once per device type: the answer is cached)."""
+    if os.environ.get(NO_BF16_ENV, "0") == "1":
+        return False
     if device_type == "cpu":
         return torch.cpu._is_amx_tile_supported() or torch.cpu._is_avx512_bf16_supported()
     if device_type == "cuda":

@@ -1,7 +1,11 @@
 """Cost of transport (CoT) of one episode, from the per-step ``info`` of any SnnBench env.
 
-The metric of Naya et al., "Spiking Neural Network Discovers Energy-Efficient Hexapod Motion
-in Deep Reinforcement Learning", IEEE Access 9, 150345-150354, 2021::
+Two definitions: :func:`cost_of_transport`, the physical one below, for every env that reports
+power; and :func:`paper_cost_of_transport`, the seed paper's own formula from its authors' code,
+for ``SnnBench/Hexapod-v0`` (another scale: it stands beside the paper's Table 2).
+
+The physical CoT, the metric of Naya et al., "Spiking Neural Network Discovers Energy-Efficient
+Hexapod Motion in Deep Reinforcement Learning", IEEE Access 9, 150345-150354, 2021::
 
     CoT = sum_t P_t * dt / (m * g * d),    d = sum_t distance_m_t
 
@@ -89,3 +93,46 @@ def _finite_vector(name: str, values: Sequence[float]) -> np.ndarray:
         bad = np.flatnonzero(~np.isfinite(array)).tolist()
         raise ValueError(f"{name} holds non-finite values at steps {bad}")
     return array
+
+
+def paper_cost_of_transport(
+    energy: Sequence[float],
+    x_velocity: Sequence[float],
+    total_mass_kg: float,
+    g: float = 9.81,
+) -> float | None:
+    """The seed paper's cost of transport of one episode, as the authors' code computes it.
+
+    Naya et al. 2021 (Table 2) from their code (public repository Katsumi-N/hexapod_walk_snn)::
+
+        CoT_paper = sum_t E_t / (m * g * sum_t v_t)
+
+    with ``E_t = info["paper_cot_energy"]`` (``0.001 * sum_j |tau_j| |qdot_j|`` over the
+    hinges, :mod:`snn_bench.envs.hexapod`) and ``v_t = info["x_velocity"]`` (the torso-frame
+    forward velocity, m/s) of step t. It is not :func:`cost_of_transport`: its numerator is
+    not a work (no ``dt``, a factor 0.001) and its denominator sums velocities, not distances,
+    so it is on another scale; report it beside the physical CoT, never instead of it.
+
+    Returns:
+        The ratio, or ``None`` when ``sum_t v_t <= 0`` (the robot did not move forward,
+        including an empty episode).
+
+    Raises:
+        ValueError: the sequences differ in length or are not 1-D, a value is not finite, an
+            energy is negative, or the mass or ``g`` is not a finite positive number.
+    """
+    work = _finite_vector("energy", energy)
+    velocity = _finite_vector("x_velocity", x_velocity)
+    if work.shape != velocity.shape:
+        raise ValueError(
+            f"energy and x_velocity must have one value per step each, got {work.size} "
+            f"and {velocity.size} values"
+        )
+    if np.any(work < 0.0):
+        raise ValueError(f"energy must be >= 0 (a sum of |tau| |qdot|), got {work.min()}")
+    mass = check_number("total_mass_kg", total_mass_kg, 0.0, low_open=True)
+    gravity = check_number("g", g, 0.0, low_open=True)
+    speed_sum = float(np.sum(velocity))
+    if speed_sum <= 0.0:
+        return None
+    return float(np.sum(work)) / (mass * gravity * speed_sum)

@@ -1,181 +1,219 @@
-"""Hexapod walking with an energy penalty: ``SnnBench/Hexapod-v0``.
+"""Hexapod walking with an energy penalty: ``SnnBench/Hexapod-v0``, the seed paper's robot.
 
 Description
     A six-legged robot learns to walk forward (along its own heading) on flat ground while paying
     ``alpha * sum(a^2)`` for its actions: the task of Naya et al., "Spiking Neural Network
     Discovers Energy-Efficient Hexapod Motion in Deep Reinforcement Learning", IEEE Access 9,
-    150345-150354, 2021 (doi:10.1109/ACCESS.2021.3126311), who built their hexapod in dm_control
-    and swept ``alpha`` over 0.0, 0.2, 0.4, 0.6, 0.8 and 1.0. A large ``alpha`` makes standing
-    still, with zero torque, a local optimum worth about 1000 per episode (the paper's
-    "stopped" line); the benchmark asks which agents still walk, and at what cost of transport
-    (:func:`snn_bench.envs.cot.cost_of_transport`).
+    150345-150354, 2021 (doi:10.1109/ACCESS.2021.3126311), who swept ``alpha`` over 0.0, 0.2,
+    0.4, 0.6, 0.8 and 1.0. A large ``alpha`` makes standing still a local optimum worth about
+    1000 per episode (the paper's "stopped" line); the benchmark asks which agents still walk,
+    and at what cost of transport.
 
-    The model is ``assets/hexapod.xml`` (this project's own): a 0.6 x 0.24 x 0.08 m torso and
-    six legs, 3.9 kg in all. Legs, in the order used everywhere below: ``lf, lm, lr, rf, rm,
-    rr`` (left front, left middle, left rear, then right). Each leg has a 2-DoF shoulder
-    (``yaw``: + moves the foot forward; ``pitch``: + presses the foot down), a 1-DoF ``elbow``
-    (+ moves the foot inward) and a passive ``wrist``, a sprung slide along the shin (+ retracts
-    the foot; 800 N/m). The hinges are springs of 40 N m/rad about the standing pose, so zero
-    torque stands. 24 leg joints, 18 torque motors (the hinges), physics timestep 0.005 s, 4
-    physics steps per action (control step ``dt`` = 0.02 s).
+    The robot is the one the authors' code trains (public repository
+    Katsumi-N/hexapod_walk_snn: ``agent/hexapod.xml``, ``agent/hexapod.py``,
+    ``dm_suite_env.py``): dm_control's suite quadruped extended to six legs and driven by
+    position servos. :func:`model_xml` builds it from the installed dm-control's
+    ``suite/quadruped.xml`` (Copyright DeepMind Technologies, Apache License 2.0; read from the
+    package at run time, not copied), with the authors' changes, as facts:
 
-    It is built the dm_control way: :class:`HexapodPhysics` (a ``dm_control.mujoco.Physics``)
-    and :class:`HexapodTask` (a ``dm_control.suite.base.Task``); :func:`load_dm_env` returns
-    them as a dm_control ``control.Environment``. :class:`HexapodEnv`, the Gymnasium env, steps
-    the same physics with MuJoCo's raw ``mj_step`` calls. Both read the observation, the torso
-    pose and the power through the physics' one :class:`HexapodReadout` and compute the reward
-    with the task's one :meth:`HexapodTask.terms` (tested to give identical observations and
-    rewards). The observation's parts are named slices (:data:`OBSERVATION_PARTS`). Like
-    dm_control (``legacy_step``), a step ends with ``mj_step1``, so positions, velocities and
-    the quantities derived from them (uprightness, velocimeter, gyro, actuator velocities) are
-    current; acceleration-stage sensors (accelerometer, toe force and torque) are those of the
-    last physics step.
+    - the walk task's model (dm_control's ``quadruped.make_model``: no walls, ball, target,
+      terrain or rangefinder sensors);
+    - torso ellipsoid ``.45 .35 .2`` with density 670 (quadruped: ``.3 .27 .2``, 1000); the
+      ``torso_touch`` box ``.27``; the four hips at ``(+-.3, +-.2, 0)`` (quadruped ``+-.2``)
+      with the quadruped's yaws (45, -45, -135, 135 degrees);
+    - two more legs, ``middle_left`` at ``(0, .2, 0)`` facing 90 degrees and ``middle_right``
+      at ``(0, -.2, 0)`` facing -90 degrees, each the quadruped's hip / knee / ankle / toe chain
+      with its joints, geoms, classes, tendons (``coupling_*`` equality-coupled, ``extend_*``,
+      ``lift_*``) and three servos (``yaw_*``, ``lift_*``, ``extend_*``: dm_control's
+      ``general`` actuators, gain 1000, bias ``0 -1000``, first-order filter 0.1 s);
+    - eyes and egocentric camera 0.2 m further forward; sites ``hip_*``, ``knee_*``,
+      ``ankle_*`` at each leg body's origin, with torque sensors there, force and torque
+      sensors on all six toes, and a ``subtreelinvel`` sensor of the torso.
+
+    Compiled: 147.3 kg, 26 bodies, 24 hinges (per leg ``yaw, pitch, knee, ankle``) and the free
+    joint ``root``, 18 tendons, 6 equality constraints, 18 actuators; physics timestep 0.005 s,
+    4 physics steps per action (control step ``dt`` = 0.02 s). Legs, in the order used
+    everywhere below (:data:`LEGS`): ``front_left, front_right, back_right, back_left,
+    middle_left, middle_right``.
+
+    It is built the dm_control way: :class:`HexapodPhysics` (a ``dm_control.mujoco.Physics``
+    with the suite quadruped's named accessors) and :class:`HexapodTask` (a
+    ``dm_control.suite.base.Task``); :func:`load_dm_env` returns them as a dm_control
+    ``control.Environment`` whose actions are in actuator units. :class:`HexapodEnv`, the
+    Gymnasium env, steps the same physics with MuJoCo's raw ``mj_step`` calls as dm_control's
+    ``legacy_step`` does (``mj_step2``, 3 x ``mj_step``, ``mj_step1``), so positions,
+    velocities and the sensors computed from them (uprightness, velocimeter) are current, and
+    acceleration-stage sensors (accelerometer, force and torque) those of the last physics step.
+    Both read the observation through one :class:`HexapodReadout` and compute the reward with
+    the task's one :meth:`HexapodTask.terms` (tested to give identical observations and
+    rewards, and to equal a reading of dm_control's named accessors, the authors' code's way).
 
 Action Space
-    ``Box(-1, 1, (18,), float32)``: motor commands in actuator order, leg by leg ``yaw, pitch,
-    elbow`` (index ``3 * leg + k``), each times its gear, 6 N m, is the joint torque. A
-    mis-shaped or non-finite action raises ``ValueError``; a finite out-of-range one is clipped
-    and counted in ``info["clipped_actions"]``.
+    ``Box(-1, 1, (18,), float32)``: servo targets in actuator order, leg by leg ``yaw, lift,
+    extend`` (index ``3 * leg + k``), rescaled linearly to each actuator's ``ctrlrange``
+    (yaw ``[-1, 1]``, lift ``[-1, 1.1]``, extend ``[-.8, .8]``): ``a = low + (u + 1) (high -
+    low) / 2``, as the authors' pfrl ``NormalizeActionSpace``. The action 0 is the middle of
+    each range (lift 0.05). A mis-shaped or non-finite action raises ``ValueError``; a finite
+    out-of-range one is clipped to ``[-1, 1]`` and counted in ``info["clipped_actions"]``.
 
 Observation Space
-    ``Box(float32, (112,))``, in this order (``l`` = leg index 0..5 in the order above):
+    ``Box(float32, (112,))``, the suite quadruped's ``egocentric_state``, ``torso_velocity``,
+    ``torso_upright``, ``imu`` and ``force_torque``, in this order:
 
     =========  ============================================================================
     index      value
     =========  ============================================================================
-    0-23       joint positions: ``4*l + j`` with j = yaw, pitch, elbow (rad), wrist (m);
-               0 is the standing pose
-    24-47      joint velocities, same order (rad/s, m/s)
-    48-65      motor torques on the joints: ``48 + 3*l + k``, k = yaw, pitch, elbow (N m)
-    66-68      torso linear velocity in the torso frame: x forward, y left, z up (m/s)
+    0-23       hinge positions (rad): ``4*l + j``, j = yaw, pitch, knee, ankle (model order)
+    24-47      hinge velocities (rad/s), same order
+    48-65      actuator activations (the servos' filtered targets), ``48 + 3*l + k``
+    66-68      velocimeter: torso linear velocity in the torso frame (m/s; x forward)
     69         uprightness: torso z axis dotted with world z (1 upright, -1 upside down)
-    70-72      gyro: torso angular velocity in the torso frame (rad/s)
-    73-75      accelerometer in the torso frame (m/s^2; about +9.81 in z at rest)
-    76-93      ``arcsinh`` of the toe force (N): ``76 + 3*l + c``, c = x, y, z
-    94-111     ``arcsinh`` of the toe torque (N m): ``94 + 3*l + c``
+    70-75      accelerometer (70-72, m/s^2) then gyro (73-75, rad/s), torso frame
+    76-93      ``arcsinh`` of the toe forces (N), ``76 + 3*l + c`` in :data:`LEGS` order
+    94-111     ``arcsinh`` of the toe torques (N m), legs in :data:`TOE_TORQUE_ORDER`
     =========  ============================================================================
 
-    Toe force and torque are MuJoCo's force/torque sensors at the toe site: the interaction
-    between the foot and the shin, in the foot frame (x away from the torso, z up the shin;
-    standing still, the six z forces sum to minus the weight the shins carry, about -35.9 N).
-    Bounds: uprightness ``[-1, 1]``, torques ``[-6, 6]``, everything else the float32 range.
+    ``l`` is the leg's index in :data:`LEGS`; :data:`OBSERVATION_PARTS` names the slices.
+    Bounds: uprightness ``[-1, 1]``, everything else the float32 range.
 
 Rewards
     ``reward = forward + survive + energy``, the three terms in ``info["reward_terms"]``
-    (they sum exactly to the reward), weighted as Gymnasium's ``Ant-v5`` weights its terms:
+    (they sum exactly to the reward):
 
-    - ``forward = forward_reward_weight * v`` with ``v`` the torso's forward progress this
-      step (see Forward Progress) divided by the control step, m/s (``info["x_velocity"]``);
-    - ``survive``: ``survive_reward`` while not fallen, 0 on the step it falls;
-    - ``energy = -alpha * sum_i a_i^2`` with ``a`` the clipped action.
+    - ``forward = forward_reward_weight * v`` with ``v`` the velocimeter's x at the end of the
+      step (m/s, ``info["x_velocity"]``): the authors' ``torso_velocity()[0]``;
+    - ``survive``: ``survive_reward`` while uprightness >= ``upright_threshold`` (-0.8), 0 on
+      the step it turns over;
+    - ``energy = -alpha * sum_i a_i^2`` with ``a`` the rescaled (actuator-unit) action.
 
     With the default weights (1 and 1) this is the seed paper's ``v + s - alpha * sum(a^2)``.
+    Standing still earns about 1000 per episode.
 
 Forward Progress
-    One definition serves the reward's ``forward`` term, ``info["distance_m"]``,
-    ``info["x_velocity"]``, the cost of transport and :func:`walked`: the torso's horizontal
-    displacement along its own heading. The heading is the horizontal projection of the torso's
-    x axis (the direction its head points, whatever the yaw). With ``d`` the torso's horizontal
-    displacement over the step and ``h0``, ``h1`` the unit headings at its start and end, the
-    step's progress is ``(d . h0 + d . h1) / 2`` (m): positive walking head first, negative
-    walking backwards, about 0 sideways or turning on the spot, and the same for a gait facing
-    any direction. A heading whose horizontal projection is shorter than 1e-6 (torso x axis
-    vertical, a fallen robot) counts 0 in that mean. This is the per-step integral of the
-    torso-frame forward velocity that the seed paper rewards, made yaw-independent for
-    distance and CoT too (a robot that turns round and walks towards world -x still walks
-    forward).
+    ``info["distance_m"]`` is the torso's horizontal displacement along its heading over the
+    step (:func:`snn_bench.envs.walking.forward_progress`: the mean of the displacement's
+    projections on the horizontal torso x axis at the step's start and end): the forward
+    motion the reward pays for, integrated over the step and independent of yaw. Its episode
+    sum is the ``d`` of the physical cost of transport and of :func:`walked`.
+
+Cost of Transport
+    Two per-episode figures, from the per-step ``info``:
+
+    - the physical one, :func:`snn_bench.envs.cot.cost_of_transport`: ``sum_t P_t dt /
+      (m g d)`` with ``P_t = info["power_w"]``, the servos' mechanical power ``sum_i
+      |actuator_force_i * actuator_velocity_i|`` (W) at the end of the step;
+    - the seed paper's, :func:`snn_bench.envs.cot.paper_cost_of_transport`, from the authors'
+      code: ``sum_t E_t / (m g sum_t v_t)`` with ``E_t = info["paper_cot_energy"] = 0.001 *
+      sum_j |tau_j| |qdot_j|`` over the 24 hinges, ``tau`` read from the torque sensors at the
+      leg sites (yaw: the hip site's z component, pitch: the hip's y, knee: the knee's y,
+      ankle: the ankle's z, as their code reads them; the ankle hinge turns about y, so its
+      term is the authors' choice, kept) and ``v_t`` the velocimeter x. It is on another
+      scale than the physical CoT; Table 2 of the paper reports it.
 
 Starting State
-    Standing pose (toes touching the floor, torso level at 0.17 m; the wrist springs then
-    settle by about 1 cm), with the 18 hinge angles (rad) and angular velocities (rad/s) each
-    drawn from ``U(-reset_noise_scale, reset_noise_scale)`` with the env's ``np_random``;
-    facing world +x, or with ``random_initial_yaw=True`` turned about the vertical by a yaw drawn
-    from ``U(0, 2 pi)`` after the hinges (as the seed paper starts its episodes).
+    The compiled pose (all hinges 0, servos at rest), turned about the vertical by a yaw drawn
+    from ``U(0, 2 pi)`` with the env's ``np_random`` when ``random_initial_yaw`` (the default,
+    as the paper), then dropped from the lowest height, on a 1 cm grid from 0, at which it
+    touches nothing (dm_control's ``_find_non_contacting_height``). The authors' code draws the
+    quaternion ``(w, 0, 0, -1)`` with ``w`` one component of a normalised ``randn(4)``, which
+    puts the yaw between 90 and 270 degrees, not uniformly; this env draws it uniformly.
 
 Episode End
-    Terminated when fallen: uprightness below ``upright_threshold``. Truncated after 1000
-    steps (20 s) by the registration's ``max_episode_steps``. A physics blow-up (MuJoCo's bad
-    position, velocity or acceleration warning, or a non-finite observation) truncates the
-    step with ``info["sim_unstable"] = True``, zero reward and a finite observation; the next
-    ``reset`` recovers. The env never raises on a blow-up.
+    Terminated when turned over: uprightness below ``upright_threshold`` (-0.8, upside down).
+    Truncated after 1000 steps (20 s) by the registration's ``max_episode_steps``. A physics
+    blow-up (MuJoCo's bad position, velocity or acceleration warning, or a non-finite
+    observation) truncates the step with ``info["sim_unstable"] = True``, zero reward and a
+    finite observation; the next ``reset`` recovers. The env never raises on a blow-up.
 
 Info
-    ``power_w``: ``sum_i |actuator_force_i * actuator_velocity_i|`` at the end of the step (W);
-    ``distance_m``: the torso's forward progress this step (m, see Forward Progress; its sum
-    over an episode is the ``d`` of the cost of transport and of :func:`walked`);
-    ``x_velocity``: ``distance_m / dt``, the mean forward velocity over the step (m/s; the
-    reward's ``forward`` term); ``total_mass_kg``: 3.9
-    (also in the ``reset`` info); ``reward_terms``: see Rewards; ``clipped_actions``: action
-    elements clipped this step; ``sim_unstable``: see Episode End.
+    ``power_w``, ``paper_cot_energy`` (see Cost of Transport); ``distance_m`` (see Forward
+    Progress); ``x_velocity`` (the velocimeter x, m/s); ``total_mass_kg`` (147.3, also in the
+    ``reset`` info); ``reward_terms`` (see Rewards); ``clipped_actions``; ``sim_unstable``.
 
 Arguments
     ``gym.make("SnnBench/Hexapod-v0", alpha=0.8)``; every kwarg of :class:`HexapodEnv`:
 
     - ``alpha`` (float, default 0.0, in ``[0, 1]``): weight of the energy penalty;
-    - ``upright_threshold`` (float, default 0.5, in ``[-1, 1)``): fallen below this
-      uprightness (0.5: the torso tilted more than 60 degrees);
-    - ``reset_noise_scale`` (float, default 0.05, ``>= 0``): starting-state jitter;
-    - ``random_initial_yaw`` (bool, default False): start each episode facing a random
-      direction (see Starting State);
+    - ``upright_threshold`` (float, default -0.8, in ``[-1, 1)``): turned over below this;
+    - ``random_initial_yaw`` (bool, default True): start facing a random direction;
     - ``forward_reward_weight`` (float, default 1.0, ``>= 0``): weight of the forward term;
-    - ``survive_reward`` (float, default 1.0, ``>= 0``): reward per step while not fallen;
-    - ``render_mode`` (``None`` or ``"rgb_array"``): frames from a camera that tracks the robot;
+    - ``survive_reward`` (float, default 1.0, ``>= 0``): reward per step while upright;
+    - ``render_mode`` (``None`` or ``"rgb_array"``): frames from dm_control's ``x`` camera,
+      which tracks the robot's centre of mass;
     - ``width``, ``height`` (int, default 640 x 480): size of rendered frames.
 
     A bad value or an unknown kwarg raises ``ValueError`` naming it.
 
 Walked
-    :func:`walked` is the rule for "this episode walked": a forward-progress sum of at least
-    :data:`WALKED_MIN_DISTANCE_M`.
+    :func:`walked`: an episode walked when its summed ``distance_m`` is at least
+    :data:`WALKED_MIN_DISTANCE_M` (1 m).
 
 Version History
-    v0: first release.
+    v0: first release of this robot (2026-12). Until then ``SnnBench/Hexapod-v0`` was the
+    torque-driven robot now registered as ``SnnBench/HexapodTorque-v0``.
 """
 
 from __future__ import annotations
 
 import collections
+import copy
+import functools
 import inspect
 import math
-from pathlib import Path
+import xml.etree.ElementTree as ET
 
 import gymnasium as gym
 import mujoco
 import numpy as np
 from dm_control import mujoco as dm_mujoco
 from dm_control.rl import control
-from dm_control.suite import base
+from dm_control.suite import base, common, quadruped
 from gymnasium import spaces
 
-from ._common import (
-    check_bool,
-    check_choice,
-    check_int,
-    check_number,
-    env_name,
-    validate_action,
+from ._common import check_bool, check_choice, check_int, check_number, env_name, validate_action
+from .walking import (
+    BAD_STATE,
+    WALKED_MIN_DISTANCE_M,
+    Pose,
+    blew_up,
+    forward_progress,
+    sensor_addresses,
+    span,
+    torso_pose,
+    walked,
 )
 
-MODEL_PATH = Path(__file__).with_name("assets") / "hexapod.xml"
-LEGS = ("lf", "lm", "lr", "rf", "rm", "rr")
-ACTUATED_JOINTS = tuple(f"{kind}_{leg}" for leg in LEGS for kind in ("yaw", "pitch", "elbow"))
-LEG_JOINTS = tuple(f"{kind}_{leg}" for leg in LEGS for kind in ("yaw", "pitch", "elbow", "wrist"))
+__all__ = ["WALKED_MIN_DISTANCE_M", "forward_progress", "walked"]
+
+LEGS = ("front_left", "front_right", "back_right", "back_left", "middle_left", "middle_right")
+"""The legs in model order: the quadruped's four, then the two middle legs."""
+TOE_TORQUE_ORDER = (
+    "middle_left",
+    "middle_right",
+    "front_left",
+    "front_right",
+    "back_right",
+    "back_left",
+)
+"""The order of the toe torques in the observation (the authors' model's sensor order)."""
+HINGES = tuple(f"{kind}_{leg}" for leg in LEGS for kind in ("yaw", "pitch", "knee", "ankle"))
+ACTUATORS = tuple(f"{kind}_{leg}" for leg in LEGS for kind in ("yaw", "lift", "extend"))
 N_SUBSTEPS = 4
 """Physics steps per action (0.005 s each)."""
 OBS_SIZE = 112
 JOINT_POSITIONS = slice(0, 24)
 JOINT_VELOCITIES = slice(24, 48)
-ACTUATOR_TORQUES = slice(48, 66)
+ACTIVATIONS = slice(48, 66)
 TORSO_VELOCITY = slice(66, 69)
 TORSO_UPRIGHT = slice(69, 70)
 IMU = slice(70, 76)
-"""Gyro (70-72) then accelerometer (73-75)."""
+"""Accelerometer (70-72) then gyro (73-75)."""
 TOE_FORCES = slice(76, 94)
 TOE_TORQUES = slice(94, 112)
 OBSERVATION_PARTS = {
     "joint_positions": JOINT_POSITIONS,
     "joint_velocities": JOINT_VELOCITIES,
-    "actuator_torques": ACTUATOR_TORQUES,
+    "activations": ACTIVATIONS,
     "torso_velocity": TORSO_VELOCITY,
     "torso_upright": TORSO_UPRIGHT,
     "imu": IMU,
@@ -185,62 +223,120 @@ OBSERVATION_PARTS = {
 """The observation's named parts, in order (the module docstring's table); the dm_control
 task's observation dict has these keys."""
 REWARD_TERMS = ("forward", "survive", "energy")
-WALKED_MIN_DISTANCE_M = 1.0
-"""Forward progress (m) over an episode from which it counts as walking (:func:`walked`).
-
-1 m in the 20 s of an episode is 0.05 m/s, 1.7 torso lengths. It separates the two sides by an
-order of magnitude each (measured on this model, tested in tests/envs/test_hexapod.py): over a
-1000-step episode, standing still drifts under 0.01 m, uniform random torques make under 0.2 m
-and spinning in place about 0 m, while the open-loop tripod gait of the tests (1.5 Hz, full
-amplitude) makes about 2 m.
-"""
+PAPER_COT_SCALE = 0.001
+"""The factor of the authors' per-step CoT energy, ``0.001 * sum_j |tau_j| |qdot_j|``."""
+PAPER_COT_TORQUES = {
+    "yaw": ("hip", 2),
+    "pitch": ("hip", 1),
+    "knee": ("knee", 1),
+    "ankle": ("ankle", 2),
+}
+"""Per hinge kind, the leg site whose torque sensor the authors' CoT reads and the component."""
+_MIDDLE_LEGS = {"middle_left": (".0 .2 0", "0 0 90"), "middle_right": (".0 -.2 0", "0 0 -90")}
+_HIPS = {
+    "front_left": ".3 .2 0",
+    "front_right": ".3 -.2 0",
+    "back_right": "-.3 -.2 0",
+    "back_left": "-.3 .2 0",
+}
+_EYES_FORWARD_M = 0.2
 _NAME = "Hexapod-v0"
-_MIN_HEADING = 1e-6
-_BAD_STATE = slice(mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQACC + 1)
+_OWNER = "hexapod model"
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
-
-Pose = tuple[float, float, float, float]
-"""``(x, y, hx, hy)``: the torso's horizontal position (m) and its x axis's horizontal part."""
+_MAX_DROP_TRIES = 10_000
 
 
-def walked(distance_m_total: float, min_distance_m: float = WALKED_MIN_DISTANCE_M) -> bool:
-    """Whether an episode walked: its summed ``info["distance_m"]`` is at least ``min_distance_m``.
+@functools.cache
+def model_xml() -> str:
+    """The hexapod's MJCF, built from the installed dm-control's ``suite/quadruped.xml``.
 
-    Raises:
-        ValueError: either argument is not a finite number, or ``min_distance_m <= 0``.
+    Its ``<include>`` files are dm_control's ``suite.common.ASSETS``; the module docstring lists
+    every change from the quadruped. Cached: the same string for every env.
     """
-    distance = check_number("distance_m_total", distance_m_total, owner="walked")
-    return distance >= check_number(
-        "min_distance_m", min_distance_m, 0.0, low_open=True, owner="walked"
+    root = ET.fromstring(quadruped.make_model(walls_and_ball=False))
+    torso = _find(root, ".//body[@name='torso']")
+    torso_geom = _find(torso, "geom[@name='torso']")
+    torso_geom.set("size", ".45 .35 .2")
+    torso_geom.set("density", "670")
+    _find(torso, "site[@name='torso_touch']").set("size", ".27 .27 .27")
+    for leg, pos in _HIPS.items():
+        _find(torso, f"body[@name='hip_{leg}']").set("pos", pos)
+    _move_forward(_find(torso, "camera[@name='egocentric']"), "pos")
+    for side in ("l", "r"):
+        _move_forward(_find(torso, f"geom[@name='eye_{side}']"), "fromto")
+        _move_forward(_find(torso, f"site[@name='pupil_{side}']"), "pos")
+    template = _find(torso, "body[@name='hip_front_left']")
+    for leg, (pos, euler) in _MIDDLE_LEGS.items():
+        hip = _renamed(template, leg)
+        hip.set("pos", pos)
+        hip.set("euler", euler)
+        torso.append(hip)
+    for leg in LEGS:
+        for part in ("hip", "knee", "ankle"):
+            body = _find(torso, f".//body[@name='{part}_{leg}']")
+            body.append(ET.Element("site", name=f"{part}_{leg}", size=".02", group="4"))
+    for section in ("tendon", "equality", "actuator"):
+        element = _find(root, section)
+        front_left = [c for c in element if "front_left" in c.get("name", "")]
+        for leg in _MIDDLE_LEGS:
+            element.extend(_renamed(child, leg) for child in front_left)
+    _add_sensors(_find(root, "sensor"))
+    return ET.tostring(root, encoding="unicode")
+
+
+def _find(element: ET.Element, path: str) -> ET.Element:
+    found = element.find(path)
+    if found is None:
+        raise ValueError(f"dm_control's quadruped.xml has no {path}: a changed dm-control?")
+    return found
+
+
+def _move_forward(element: ET.Element, attribute: str) -> None:
+    """Add :data:`_EYES_FORWARD_M` to every x of ``attribute`` (``pos`` or ``fromto``)."""
+    values = [float(v) for v in element.get(attribute, "").split()]
+    for i in range(0, len(values), 3):
+        values[i] += _EYES_FORWARD_M
+    element.set(attribute, " ".join(f"{v:g}" for v in values))
+
+
+def _renamed(element: ET.Element, leg: str) -> ET.Element:
+    """A deep copy of a front-left element with every ``front_left`` in its attributes
+    (names, joint, tendon and site references) replaced by ``leg``."""
+    clone = copy.deepcopy(element)
+    for node in clone.iter():
+        for key, value in node.attrib.items():
+            node.set(key, value.replace("front_left", leg))
+    return clone
+
+
+def _add_sensors(sensors: ET.Element) -> None:
+    """Toe force sensors in :data:`LEGS` order then toe torques in :data:`TOE_TORQUE_ORDER`,
+    the leg-site torque sensors and the torso's ``subtreelinvel``."""
+    children = list(sensors)
+    first_torque = next(
+        i for i, c in enumerate(children) if c.get("name") == "torque_toe_front_left"
     )
-
-
-def forward_progress(start: Pose, end: Pose) -> float:
-    """The torso's horizontal displacement along its heading between two poses (m).
-
-    The mean of the displacement's projections onto the unit headings at ``start`` and
-    ``end``; a heading shorter than 1e-6 contributes 0 (module docstring, Forward Progress).
-    """
-    x0, y0, hx0, hy0 = start
-    x1, y1, hx1, hy1 = end
-    dx, dy = x1 - x0, y1 - y0
-    return 0.5 * (_along(dx, dy, hx0, hy0) + _along(dx, dy, hx1, hy1))
-
-
-def _along(dx: float, dy: float, hx: float, hy: float) -> float:
-    norm = math.hypot(hx, hy)
-    return (dx * hx + dy * hy) / norm if norm > _MIN_HEADING else 0.0
+    new = [ET.Element("force", name=f"force_toe_{leg}", site=f"toe_{leg}") for leg in _MIDDLE_LEGS]
+    new += [
+        ET.Element("torque", name=f"torque_toe_{leg}", site=f"toe_{leg}") for leg in _MIDDLE_LEGS
+    ]
+    for i, element in enumerate(new):
+        sensors.insert(first_torque + i, element)
+    for leg in LEGS:
+        for part in ("hip", "knee", "ankle"):
+            sensors.append(ET.Element("torque", name=f"torque_{part}_{leg}", site=f"{part}_{leg}"))
+    sensors.append(ET.Element("subtreelinvel", name="torso_subtreelinvel", body="torso"))
 
 
 class HexapodReadout:
-    """What a step of the hexapod reads from MuJoCo: observation, torso pose, power, blow-up.
+    """What a step of the hexapod reads from MuJoCo: observation, torso pose, velocity, power,
+    the paper's CoT energy, blow-up.
 
     The one definition :class:`HexapodTask` (dm_control) and :class:`HexapodEnv` (Gymnasium)
-    both use, built once per ``MjData`` from views into it and preallocated buffers, so each
-    read is a few NumPy calls on memory MuJoCo has already written.
+    both use, built once per ``MjData`` from views into it and preallocated buffers.
 
     Args:
-        model: the hexapod's ``mujoco.MjModel`` (``assets/hexapod.xml``).
+        model: the hexapod's ``mujoco.MjModel`` (:func:`model_xml`).
         data: an ``MjData`` of it, read live.
 
     Raises:
@@ -248,37 +344,43 @@ class HexapodReadout:
     """
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData):
-        joints = [model.joint(name) for name in LEG_JOINTS]
+        hinge_ids = np.flatnonzero(model.jnt_type == mujoco.mjtJoint.mjJNT_HINGE)
+        names = tuple(model.joint(int(j)).name for j in hinge_ids)
+        if names != HINGES:
+            raise ValueError(f"{_OWNER}: hinges {names}, expected {HINGES}")
+        self._dofs = [int(model.jnt_dofadr[j]) for j in hinge_ids]
         torso = model.body("torso").id
-        leg_dofs = _span([j.dofadr[0] for j in joints])
-        motor_dofs = [model.joint(name).dofadr[0] for name in ACTUATED_JOINTS]
-        if motor_dofs != [leg_dofs.start + 4 * (i // 3) + i % 3 for i in range(len(motor_dofs))]:
-            raise ValueError(f"hexapod.xml: motor dofs {motor_dofs} are not 3 of 4 per leg")
-        # The motors' joint torques: a strided (leg, yaw/pitch/elbow) view, flattened in order.
-        motor_torques = data.qfrc_actuator[leg_dofs].reshape(len(LEGS), 4)[:, :3]
-        toes = _sensor_span(
-            model, [f"toe_{kind}_{leg}" for kind in ("force", "torque") for leg in LEGS]
-        )
-        self._toe_sensors = data.sensordata[toes]
+        toe_names = [f"force_toe_{leg}" for leg in LEGS]
+        toe_names += [f"torque_toe_{leg}" for leg in TOE_TORQUE_ORDER]
+        self._toe_sensors = data.sensordata[span(sensor_addresses(model, toe_names), _OWNER)]
         self._toes = np.empty(self._toe_sensors.size)
         self._upright = data.xmat[torso, 8:9]
+        self._velocimeter = data.sensordata[span(sensor_addresses(model, ["velocimeter"]), _OWNER)]
         self._parts = (
-            data.qpos[_span([j.qposadr[0] for j in joints])],
-            data.qvel[leg_dofs],
-            motor_torques,
-            data.sensordata[_sensor_span(model, ["torso_velocimeter"])],
+            data.qpos[span([int(model.jnt_qposadr[j]) for j in hinge_ids], _OWNER)],
+            data.qvel[span(self._dofs, _OWNER)],
+            data.act,
+            self._velocimeter,
             self._upright,
-            data.sensordata[_sensor_span(model, ["torso_gyro", "torso_accelerometer"])],
+            data.sensordata[span(sensor_addresses(model, ["imu_accel", "imu_gyro"]), _OWNER)],
             self._toes,
         )
         sizes = [part.size for part in self._parts]
         layout = (*list(OBSERVATION_PARTS.values())[:6], slice(TOE_FORCES.start, TOE_TORQUES.stop))
         expected = [part.stop - part.start for part in layout]
         if sizes != expected:
-            raise ValueError(f"hexapod.xml: observation parts of sizes {sizes}, not {expected}")
+            raise ValueError(f"{_OWNER}: observation parts of sizes {sizes}, not {expected}")
+        self._paper_torques = np.array(
+            [
+                sensor_addresses(model, [f"torque_{site}_{leg}"])[component]
+                for leg in LEGS
+                for site, component in PAPER_COT_TORQUES.values()
+            ]
+        )
+        self._sensordata, self._qvel = data.sensordata, data.qvel
         self._xpos, self._xmat = data.xpos[torso], data.xmat[torso]
         self._actuator_force, self._actuator_velocity = data.actuator_force, data.actuator_velocity
-        self._bad_state_warnings = data.warning.number[_BAD_STATE]
+        self._bad_state_warnings = data.warning.number[BAD_STATE]
 
     def observation(self) -> np.ndarray:
         """The 112 observation values (float32, a new array), as the module docstring lists."""
@@ -287,32 +389,41 @@ class HexapodReadout:
 
     def pose(self) -> Pose:
         """The torso's :data:`Pose`, for :func:`forward_progress`."""
-        xpos, xmat = self._xpos, self._xmat
-        return xpos.item(0), xpos.item(1), xmat.item(0), xmat.item(3)
+        return torso_pose(self._xpos, self._xmat)
 
     def upright(self) -> float:
         """Uprightness: the torso's z axis dotted with world z (1 upright, -1 upside down)."""
         return float(self._upright[0])
 
+    def forward_velocity(self) -> float:
+        """The velocimeter's x: the torso's forward velocity in its own frame (m/s)."""
+        return float(self._velocimeter[0])
+
     def power(self) -> float:
-        """Mechanical power of all motors, ``sum |actuator_force * actuator_velocity|`` (W)."""
+        """Mechanical power of all servos, ``sum |actuator_force * actuator_velocity|`` (W)."""
         return float(np.dot(np.abs(self._actuator_force), np.abs(self._actuator_velocity)))
 
+    def paper_cot_energy(self) -> float:
+        """The authors' per-step CoT energy, ``0.001 * sum_j |tau_j| |qdot_j|`` over the 24
+        hinges (module docstring, Cost of Transport)."""
+        torques = np.abs(self._sensordata[self._paper_torques])
+        return PAPER_COT_SCALE * float(torques @ np.abs(self._qvel[self._dofs]))
+
     def blew_up(self, observation: np.ndarray) -> bool:
-        """Whether MuJoCo warned of a bad state or ``observation`` is not finite; clears the
-        warnings so that the next blow-up is reported too."""
-        # count_nonzero is the cheapest NumPy reduction for these small arrays.
-        warned = np.count_nonzero(self._bad_state_warnings)
-        if warned or np.count_nonzero(np.isfinite(observation)) < observation.size:
-            self._bad_state_warnings[:] = 0
-            return True
-        return False
+        """Whether the physics blew up (:func:`snn_bench.envs.walking.blew_up`)."""
+        return blew_up(self._bad_state_warnings, observation)
 
 
 class HexapodPhysics(dm_mujoco.Physics):
-    """The hexapod's MuJoCo physics; ``readout`` is its :class:`HexapodReadout`."""
+    """The hexapod's MuJoCo physics with the suite quadruped's accessors; ``readout`` is its
+    :class:`HexapodReadout`."""
 
     readout: HexapodReadout
+
+    @classmethod
+    def build(cls) -> HexapodPhysics:
+        """The physics of :func:`model_xml`."""
+        return cls.from_xml_string(model_xml(), assets=common.ASSETS)
 
     def _reload_from_data(self, data) -> None:
         super()._reload_from_data(data)
@@ -322,12 +433,16 @@ class HexapodPhysics(dm_mujoco.Physics):
         """Uprightness: the torso's z axis dotted with world z (1 upright, -1 upside down)."""
         return self.readout.upright()
 
+    def torso_velocity(self) -> np.ndarray:
+        """The velocimeter: torso linear velocity in the torso frame (m/s)."""
+        return self.named.data.sensordata["velocimeter"].copy()
+
     def torso_position(self) -> np.ndarray:
         """Torso position in the world frame (m)."""
         return self.named.data.xpos["torso"].copy()
 
     def actuator_power(self) -> float:
-        """Mechanical power of all motors, sum |actuator_force * actuator_velocity| (W)."""
+        """Mechanical power of all servos, sum |actuator_force * actuator_velocity| (W)."""
         return self.readout.power()
 
     def total_mass(self) -> float:
@@ -336,18 +451,16 @@ class HexapodPhysics(dm_mujoco.Physics):
 
 
 class HexapodTask(base.Task):
-    """Walk forward: reward ``w_f * v + s - alpha * sum(a^2)``; the episode ends when it falls.
+    """Walk forward: reward ``w_f * v + s - alpha * sum(a^2)``; the episode ends upside down.
 
-    ``v`` is the step's :func:`forward_progress` over the control step, from the torso pose
-    recorded in :meth:`before_step`.
+    ``v`` is the velocimeter's x after the step; ``a`` the control in actuator units.
 
     Args:
         alpha: energy-penalty weight, in ``[0, 1]``.
-        upright_threshold: fallen below this uprightness, in ``[-1, 1)``.
-        reset_noise_scale: half-width of the uniform jitter of the starting hinges, ``>= 0``.
+        upright_threshold: turned over below this uprightness, in ``[-1, 1)``.
         random_initial_yaw: start facing a yaw drawn from ``U(0, 2 pi)``.
         forward_reward_weight: weight of the forward velocity in the reward, ``>= 0``.
-        survive_reward: reward per step while not fallen, ``>= 0``.
+        survive_reward: reward per step while upright, ``>= 0``.
         random: as for ``base.Task`` (a ``RandomState``, a seed or ``None``).
 
     Raises:
@@ -357,9 +470,8 @@ class HexapodTask(base.Task):
     def __init__(
         self,
         alpha: float = 0.0,
-        upright_threshold: float = 0.5,
-        reset_noise_scale: float = 0.05,
-        random_initial_yaw: bool = False,
+        upright_threshold: float = -0.8,
+        random_initial_yaw: bool = True,
         forward_reward_weight: float = 1.0,
         survive_reward: float = 1.0,
         random=None,
@@ -368,41 +480,37 @@ class HexapodTask(base.Task):
         self.upright_threshold = check_number(
             "upright_threshold", upright_threshold, -1.0, 1.0, high_open=True, owner=_NAME
         )
-        self.reset_noise_scale = check_number(
-            "reset_noise_scale", reset_noise_scale, 0.0, owner=_NAME
-        )
         self.random_initial_yaw = check_bool("random_initial_yaw", random_initial_yaw, owner=_NAME)
         self.forward_reward_weight = check_number(
             "forward_reward_weight", forward_reward_weight, 0.0, owner=_NAME
         )
         self.survive_reward = check_number("survive_reward", survive_reward, 0.0, owner=_NAME)
-        self._start_pose: Pose = (0.0, 0.0, 1.0, 0.0)
         super().__init__(random=random)
 
     def initialize_episode(self, physics: HexapodPhysics) -> None:
-        """Start from the jittered standing pose, drawn from the task's ``random``."""
+        """Start from the compiled pose at a random yaw, drawn from the task's ``random``."""
         self.initialize_pose(physics, self.random)
         super().initialize_episode(physics)
 
     def initialize_pose(self, physics: HexapodPhysics, rng) -> None:
-        """Jitter the hinges of the standing pose (qpos0) by ``U(-scale, scale)`` from ``rng``,
-        then, with ``random_initial_yaw``, turn the torso by a yaw drawn from ``U(0, 2 pi)``.
+        """Reset ``physics`` to the compiled pose, turned by a yaw drawn from ``U(0, 2 pi)``
+        from ``rng`` (a NumPy ``Generator`` or ``RandomState``) when ``random_initial_yaw``,
+        at the lowest non-contacting height on a 1 cm grid; leaves the physics forwarded.
 
-        ``rng`` is a NumPy ``Generator`` or ``RandomState``; call inside
-        ``physics.reset_context()``.
+        Raises:
+            RuntimeError: no such height within 100 m (a broken model).
         """
-        hinges = list(ACTUATED_JOINTS)
-        scale = self.reset_noise_scale
-        physics.named.data.qpos[hinges] = rng.uniform(-scale, scale, len(hinges))
-        physics.named.data.qvel[hinges] = rng.uniform(-scale, scale, len(hinges))
-        if self.random_initial_yaw:
-            half = 0.5 * rng.uniform(0.0, 2.0 * math.pi)
-            physics.named.data.qpos["root"][3:7] = [math.cos(half), 0.0, 0.0, math.sin(half)]
-
-    def before_step(self, action, physics: HexapodPhysics) -> None:
-        """Apply ``action`` and record the torso's pose, from which the step's progress counts."""
-        self._start_pose = physics.readout.pose()
-        super().before_step(action, physics)
+        yaw = rng.uniform(0.0, 2.0 * math.pi) if self.random_initial_yaw else 0.0
+        quaternion = (math.cos(0.5 * yaw), 0.0, 0.0, math.sin(0.5 * yaw))
+        model, data = physics.model.ptr, physics.data.ptr
+        for attempt in range(_MAX_DROP_TRIES):
+            mujoco.mj_resetData(model, data)
+            data.qpos[0:3] = 0.0, 0.0, 0.01 * attempt
+            data.qpos[3:7] = quaternion
+            mujoco.mj_forward(model, data)
+            if data.ncon == 0:
+                return
+        raise RuntimeError(f"{_NAME}: no non-contacting start height found")
 
     def get_observation(self, physics: HexapodPhysics) -> collections.OrderedDict:
         """The observation (:meth:`HexapodReadout.observation`) split into its named parts."""
@@ -411,42 +519,42 @@ class HexapodTask(base.Task):
             (name, flat[part]) for name, part in OBSERVATION_PARTS.items()
         )
 
-    def is_fallen(self, upright: float) -> bool:
+    def is_turned_over(self, upright: float) -> bool:
         """Whether uprightness ``upright`` is below ``upright_threshold``."""
         return upright < self.upright_threshold
 
-    def terms(self, velocity: float, fallen: bool, ctrl: np.ndarray) -> dict[str, float]:
-        """The reward's terms from the step's forward velocity (m/s), its fall and the control
-        applied, in the order of :data:`REWARD_TERMS`; the reward is their sum."""
+    def terms(self, velocity: float, turned_over: bool, ctrl: np.ndarray) -> dict[str, float]:
+        """The reward's terms from the velocimeter x (m/s), whether it turned over and the
+        control applied, in the order of :data:`REWARD_TERMS`; the reward is their sum."""
         return {
             "forward": self.forward_reward_weight * velocity,
-            "survive": 0.0 if fallen else self.survive_reward,
+            "survive": 0.0 if turned_over else self.survive_reward,
             "energy": -self.alpha * float(ctrl @ ctrl),
         }
 
     def reward_terms(self, physics: HexapodPhysics) -> dict[str, float]:
         """:meth:`terms` of the step ``physics`` has just made."""
-        progress = forward_progress(self._start_pose, physics.readout.pose())
-        velocity = progress / (physics.timestep() * N_SUBSTEPS)
-        fallen = self.is_fallen(physics.readout.upright())
-        return self.terms(velocity, fallen, physics.data.ctrl)
+        readout = physics.readout
+        turned_over = self.is_turned_over(readout.upright())
+        return self.terms(readout.forward_velocity(), turned_over, physics.data.ctrl)
 
     def get_reward(self, physics: HexapodPhysics) -> float:
         """``forward + survive + energy``."""
         return sum(self.reward_terms(physics).values())
 
     def get_termination(self, physics: HexapodPhysics) -> float | None:
-        """Discount 0 when fallen, else ``None`` (the episode goes on)."""
-        return 0.0 if self.is_fallen(physics.readout.upright()) else None
+        """Discount 0 when turned over, else ``None`` (the episode goes on)."""
+        return 0.0 if self.is_turned_over(physics.readout.upright()) else None
 
 
 def load_dm_env(random=None, **task_kwargs) -> control.Environment:
-    """The task as a dm_control ``control.Environment`` (dm_env API, 1000 steps of 0.02 s).
+    """The task as a dm_control ``control.Environment`` (dm_env API, 1000 steps of 0.02 s,
+    actions in actuator units).
 
     ``random`` and ``task_kwargs`` are :class:`HexapodTask`'s. dm_control raises
     ``PhysicsError`` on a blow-up; :class:`HexapodEnv` truncates instead.
     """
-    physics = HexapodPhysics.from_xml_path(str(MODEL_PATH))
+    physics = HexapodPhysics.build()
     task = _task(task_kwargs, random)
     time_limit = 1000 * N_SUBSTEPS * physics.model.opt.timestep
     return control.Environment(physics, task, time_limit=time_limit, n_sub_steps=N_SUBSTEPS)
@@ -476,20 +584,24 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
             check_int("width", width, owner=_NAME),
         )
         self.task = _task(task_kwargs)
-        self.physics = HexapodPhysics.from_xml_path(str(MODEL_PATH))
+        self.physics = HexapodPhysics.build()
         self._total_mass = self.physics.total_mass()
-        gear = self.physics.model.actuator_gear[:, 0]
-        self.action_space = spaces.Box(-1.0, 1.0, (len(ACTUATED_JOINTS),), np.float32)
-        high = np.full(OBS_SIZE, _FLOAT32_MAX, dtype=np.float32)
-        high[ACTUATOR_TORQUES] = gear
-        high[TORSO_UPRIGHT] = 1.0
-        self.observation_space = spaces.Box(-high, high, dtype=np.float32)
+        low, high = self.physics.model.actuator_ctrlrange.T.copy()
+        self._ctrl_mid, self._ctrl_half = 0.5 * (high + low), 0.5 * (high - low)
+        self.action_space = spaces.Box(-1.0, 1.0, (len(ACTUATORS),), np.float32)
+        bound = np.full(OBS_SIZE, _FLOAT32_MAX, dtype=np.float32)
+        bound[TORSO_UPRIGHT] = 1.0
+        self.observation_space = spaces.Box(-bound, bound, dtype=np.float32)
         self._bind()
 
     @property
     def dt(self) -> float:
         """Control step (s): 4 physics steps of the model's timestep."""
         return self._opt.timestep * N_SUBSTEPS
+
+    def to_ctrl(self, action: np.ndarray) -> np.ndarray:
+        """An action in ``[-1, 1]`` rescaled to the actuators' ``ctrlrange`` (Action Space)."""
+        return self._ctrl_mid + self._ctrl_half * np.asarray(action, dtype=np.float64)
 
     def _bind(self) -> None:
         """Cache the raw ``mjModel``/``mjData`` and the physics' readout for the fast step."""
@@ -502,15 +614,15 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
         self, *, seed: int | None = None, options: dict | None = None
     ) -> tuple[np.ndarray, dict]:
         super().reset(seed=seed)
-        with self.physics.reset_context():
-            self.task.initialize_pose(self.physics, self.np_random)
+        self.task.initialize_pose(self.physics, self.np_random)
         return self._readout.observation(), {"total_mass_kg": self._total_mass}
 
     def step(self, action) -> tuple[np.ndarray, float, bool, bool, dict]:
         action, n_clipped = validate_action(env_name(self), action, self.action_space)
         model, data, readout, ctrl = self._model, self._data, self._readout, self._ctrl
         start = readout.pose()
-        ctrl[:] = action
+        np.multiply(self._ctrl_half, action, out=ctrl)
+        ctrl += self._ctrl_mid
         mujoco.mj_step2(model, data)
         mujoco.mj_step(model, data, N_SUBSTEPS - 1)
         mujoco.mj_step1(model, data)
@@ -519,16 +631,18 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
         if unstable:
             obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
             terminated = False
-            distance = velocity = power = 0.0
+            distance = velocity = power = paper_energy = 0.0
             terms = dict.fromkeys(REWARD_TERMS, 0.0)
         else:
             distance = forward_progress(start, readout.pose())
-            velocity = distance / (self._opt.timestep * N_SUBSTEPS)
-            terminated = self.task.is_fallen(readout.upright())
+            velocity = readout.forward_velocity()
+            terminated = self.task.is_turned_over(readout.upright())
             terms = self.task.terms(velocity, terminated, ctrl)
             power = readout.power()
+            paper_energy = readout.paper_cot_energy()
         info = {
             "power_w": power,
+            "paper_cot_energy": paper_energy,
             "x_velocity": velocity,
             "distance_m": distance,
             "total_mass_kg": self._total_mass,
@@ -539,9 +653,9 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
         return obs, sum(terms.values()), terminated, unstable, info
 
     def render(self) -> np.ndarray | None:
-        """An RGB frame (uint8, height x width x 3) from the camera tracking the torso."""
+        """An RGB frame (uint8, height x width x 3) from the camera tracking the robot."""
         if self.render_mode is None:
-            gym.logger.warn("Hexapod-v0: render() called without render_mode='rgb_array'")
+            gym.logger.warn(f"{_NAME}: render() called without render_mode='rgb_array'")
             return None
         if self._renderer is None:
             height, width = self._frame_size
@@ -551,7 +665,7 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
                 max(height, visual.offheight),
             )
             self._renderer = mujoco.Renderer(self._model, height, width)
-        self._renderer.update_scene(self._data, camera="track")
+        self._renderer.update_scene(self._data, camera="x")
         return self._renderer.render()
 
     def close(self) -> None:
@@ -573,20 +687,3 @@ def _task(kwargs: dict, random=None) -> HexapodTask:
     if unknown:
         raise ValueError(f"{_NAME}: unknown kwarg(s) {sorted(unknown)}")
     return HexapodTask(**kwargs, random=random)
-
-
-def _span(addresses: list[int]) -> slice:
-    """The slice covering ``addresses``, which the model file keeps consecutive."""
-    start = int(addresses[0])
-    if list(addresses) != list(range(start, start + len(addresses))):
-        raise ValueError(f"hexapod.xml: expected consecutive addresses, got {addresses}")
-    return slice(start, start + len(addresses))
-
-
-def _sensor_span(model: mujoco.MjModel, names: list[str]) -> slice:
-    """The slice of ``sensordata`` holding the sensors ``names``, which must be adjacent."""
-    addresses = []
-    for name in names:
-        sensor = model.sensor(name)
-        addresses.extend(range(sensor.adr[0], sensor.adr[0] + sensor.dim[0]))
-    return _span(addresses)

@@ -37,6 +37,11 @@ ENV_SPECS: list[dict] = [
         "entry_point": "snn_bench.envs.hexapod:HexapodEnv",
         "max_episode_steps": 1000,
     },
+    {
+        "id": f"{NAMESPACE}/HexapodTorque-v0",
+        "entry_point": "snn_bench.envs.hexapod_torque:HexapodTorqueEnv",
+        "max_episode_steps": 1000,
+    },
     *(
         {
             "id": f"{NAMESPACE}/MaplessNav-{name}-v0",

@@ -443,7 +443,8 @@ def _sweep_rows(group: Mapping) -> list[dict]:
                             "mean": mean,
                             "std": sd,
                         },
-                        "cot": {"n": 1, "mean": cot, "std": None} if walked else None,
+                        # Table 2 uses the authors' own formula: the measured paper_cot
+                        "paper_cot": {"n": 1, "mean": cot, "std": None} if walked else None,
                         "walked_rate": {"n": 1, "mean": 1.0 if walked else 0.0, "std": None},
                     },
                 }

@@ -71,7 +71,11 @@ PHASE_ALPHA = 0.6
 
 WALKED_NOTE = (
     "walked: in measured rows, the share of evaluation episodes that walked by the harness's "
-    "rule (`snn_bench.envs.hexapod.walked`); in the papers' rows, yes or X (did not walk)."
+    "rule (`snn_bench.envs.hexapod.walked`); in the papers' rows, yes or X (did not walk). "
+    "CoT is the physical cost of transport; paper CoT the seed paper's own formula "
+    "(`snn_bench.envs.cot.paper_cost_of_transport`, Hexapod-v0 only), the one its Table 2 "
+    "reports. Hexapod-v0 is the authors' robot (dm_control's quadruped with six legs); "
+    "HexapodTorque-v0 the paper's prose version, on which the rows before 2026-12-20 ran."
 )
 """What the tables' ``walked`` column holds, said in the introduction of both pages."""
 
@@ -188,6 +192,7 @@ _MEASURED_HEADER = (
     "reward",
     "success",
     "CoT",
+    "paper CoT",
     "walked",
     "reward w/o survival",
     "8-bit reward",
@@ -204,6 +209,7 @@ _PUBLISHED_HEADER = (
     "success",
     "distance",
     "CoT",
+    "paper CoT",
     "walked",
     "energy / inference",
     "source",
@@ -229,6 +235,7 @@ def _measured_table(entries: Sequence[dict]) -> list[list[str]]:
             _aggregate(e["metrics"]["reward"]),
             _aggregate(e["metrics"]["success_rate"]),
             _aggregate(e["metrics"]["cot"]),
+            _aggregate(e["metrics"].get("paper_cot")),
             _aggregate(e["metrics"]["walked_rate"]),
             _aggregate(e["metrics"]["reward_without_survival"]),
             _aggregate(e["metrics"]["quantized_reward"]),
@@ -247,6 +254,7 @@ def _published_table(entries: Sequence[dict], refs: Mapping[str, int]) -> list[l
             _aggregate(e["metrics"]["success_rate"]),
             _aggregate(e["metrics"]["distance_to_goal"]),
             _aggregate(e["metrics"]["cot"]),
+            _aggregate(e["metrics"].get("paper_cot")),
             _walked(e["metrics"]["walked_rate"]),
             _energy_text(e, preferred_only=False),
             f"[{refs[e['citation']]}] {e['paper_table']}",
@@ -689,7 +697,7 @@ def _alpha_plot(
 
 
 def _cot_vs_alpha(board: Board) -> tuple[Figure | None, str | None]:
-    return _alpha_plot(board, "cot", "cost of transport", "Table 2")
+    return _alpha_plot(board, "paper_cot", "cost of transport (the paper's formula)", "Table 2")
 
 
 def _rws_vs_alpha(board: Board) -> tuple[Figure | None, str | None]:

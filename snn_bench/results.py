@@ -32,6 +32,7 @@ def _per_seed(metrics: Mapping[str, Any]) -> dict[str, float | None]:
     cot = scores.get("cot") or {}
     rws = scores.get("reward_without_survival") or {}
     walked = scores.get("walked") or {}
+    paper_cot = scores.get("paper_cot") or {}
     quantized = scores.get("quantized_8bit") or {}
     return {
         "reward": scores["reward"]["mean"],
@@ -40,6 +41,7 @@ def _per_seed(metrics: Mapping[str, Any]) -> dict[str, float | None]:
         "cot": cot.get("mean"),
         "reward_without_survival": rws.get("mean"),
         "walked_rate": walked.get("rate"),
+        "paper_cot": paper_cot.get("mean"),
         "quantized_reward": (quantized.get("reward") or {}).get("mean"),
     }
 

@@ -31,12 +31,14 @@ Scoring (after training), into ``metrics.json``
     priced on every energy profile; for the hexapod, per episode the reward without the survival
     term (Naya et al.'s Table 1 reports it) and whether it walked
     (``snn_bench.envs.hexapod.walked`` on the summed forward progress), the cost of transport
-    then over the episodes that walked; for spiking agents the same evaluation with 8-bit
-    weights (``snn_bench.quantize``) and the actor exported to NIR (``actor.nir``); and a small
-    trace of one episode (``trace.json``, well under 1 MB): torso height and vertical velocity
-    per step on the hexapod (the centre-of-mass phase portrait of Naya et al.'s Figs. 5-7), and
-    for a PopSAN actor the first two principal components of the raw (normalised) observations,
-    of the spike counts of an untrained encoder of the same shape and of the trained encoder's
+    then over the episodes that walked (and, on ``SnnBench/Hexapod-v0``, the paper's own CoT
+    formula, ``paper_cot``, over the same episodes: ``snn_bench.envs.cot``); for spiking
+    agents the same evaluation with 8-bit weights (``snn_bench.quantize``) and the actor
+    exported to NIR (``actor.nir``); and a small trace of one episode (``trace.json``, well
+    under 1 MB): torso height and vertical velocity per step on the hexapod (the centre-of-mass
+    phase portrait of Naya et al.'s Figs. 5-7), and for a PopSAN actor the first two principal
+    components of the raw (normalised) observations, of the spike counts of an untrained
+    encoder of the same shape and of the trained encoder's
     (Naya et al.'s Fig. 4).
 """
 
@@ -77,6 +79,8 @@ from .agents import (
     policy_fn,
     save_model,
 )
+from .envs.cot import paper_cost_of_transport
+from .envs.walking import WALKED_MIN_DISTANCE_M, walked
 from .evaluation import evaluate
 from .metrics import cot_summary
 from .reference import PUBLISHED_AGENTS, MissingReference, load_published, reference_dir
@@ -135,9 +139,14 @@ class SeededEpisodes(gym.Wrapper):
 
 
 class EpisodeTerms(gym.Wrapper):
-    """Sums ``info["reward_terms"]`` and ``info["distance_m"]`` per episode during evaluation;
-    with ``pairs``, the ``i``-th reset plays the world's fixed start-goal pair ``i`` (reset
-    option ``pair``: the navigation test world)."""
+    """Sums ``info["reward_terms"]`` and the :data:`SUMMED_INFO` keys an env reports per
+    episode during evaluation (and keeps ``total_mass_kg``); with ``pairs``, the ``i``-th
+    reset plays the world's fixed start-goal pair ``i`` (reset option ``pair``: the navigation
+    test world)."""
+
+    SUMMED_INFO = ("distance_m", "paper_cot_energy", "x_velocity")
+    """Per-step info values summed over an episode (``distance_m`` is always there, 0 for an
+    env without it; the others only where the env reports them)."""
 
     def __init__(self, env: gym.Env, pairs: bool = False) -> None:
         super().__init__(env)
@@ -155,7 +164,11 @@ class EpisodeTerms(gym.Wrapper):
     def step(self, action):
         obs, reward, terminated, truncated, info = self.env.step(action)
         sums = self.episodes[-1]
-        sums["distance_m"] += float(info.get("distance_m", 0.0))
+        for name in self.SUMMED_INFO:
+            if name in info:
+                sums[name] = sums.get(name, 0.0) + float(info[name])
+        if "total_mass_kg" in info:
+            sums["total_mass_kg"] = float(info["total_mass_kg"])
         for name, value in info.get("reward_terms", {}).items():
             sums[name] = sums.get(name, 0.0) + float(value)
         return obs, reward, terminated, truncated, info
@@ -464,12 +477,29 @@ def _spiking_module(network: torch.nn.Module) -> torch.nn.Module | None:
     return None
 
 
-def _hexapod_scores(terms: list[dict[str, float]], rewards: list[float]) -> dict[str, Any]:
-    from .envs.hexapod import WALKED_MIN_DISTANCE_M, walked
+HEXAPOD_ENV_IDS = ("SnnBench/Hexapod-v0", "SnnBench/HexapodTorque-v0")
+"""The envs scored with the hexapod's walked rule, reward without survival and CoT."""
 
+
+def _hexapod_scores(terms: list[dict[str, float]], rewards: list[float]) -> dict[str, Any]:
+    """Reward without survival and walked per episode; the paper's CoT (over the episodes that
+    walked) where the env reports its energy (``SnnBench/Hexapod-v0``)."""
     without = [r - t.get("survive", 0.0) for r, t in zip(rewards, terms, strict=True)]
     flags = [walked(t["distance_m"]) for t in terms]
+    paper = {}
+    if all("paper_cot_energy" in t for t in terms):
+        paper["paper_cot"] = cot_summary(
+            [
+                paper_cost_of_transport(
+                    [t["paper_cot_energy"]], [t["x_velocity"]], t["total_mass_kg"]
+                )
+                if flag
+                else None
+                for t, flag in zip(terms, flags, strict=True)
+            ]
+        )
     return {
+        **paper,
         "reward_without_survival": {
             "mean": float(np.mean(without)),
             "std": float(np.std(without)),
@@ -498,7 +528,7 @@ def score(cell: Cell, scored: Scored, cell_dir: Path) -> dict[str, Any]:
         terms = env.episodes[: cell.eval_episodes]
     finally:
         env.close()
-    if env_id == "SnnBench/Hexapod-v0":
+    if env_id in HEXAPOD_ENV_IDS:
         result.update(_hexapod_scores(terms, result["reward"]["returns"]))
         # CoT over the episodes that walked by the same rule (a crawl of millimetres has a
         # positive distance and an enormous, meaningless CoT)
@@ -542,7 +572,7 @@ def trace(cell: Cell, scored: Scored, seed: int) -> dict[str, Any]:
         torch.manual_seed(seed)
         for _ in range(TRACE_STEPS):
             observations.append(scored.normalize(obs))
-            if env_id == "SnnBench/Hexapod-v0":
+            if env_id in HEXAPOD_ENV_IDS:
                 physics = env.unwrapped.physics
                 height.append(float(physics.torso_position()[2]))
                 vz.append(float(physics.data.qvel[2]))

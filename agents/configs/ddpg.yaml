@@ -26,9 +26,10 @@ hyperparameters:                  # Tang et al. 2020
     net_arch: [256, 256]
     actor_lr_scale: 0.1           # actor learning rate 1e-4
 env_overrides:
-  SnnBench/Hexapod-v0:            # Naya et al. 2021
+  SnnBench/Hexapod-v0: &naya2021  # Naya et al. 2021
     learning_rate: 1.0e-3
     learning_starts: 10000        # replay start
     action_noise: 0.1
     policy_kwargs:
       actor_lr_scale: 1.0
+  SnnBench/HexapodTorque-v0: *naya2021  # the same values on the paper's prose robot

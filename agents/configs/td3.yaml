@@ -29,8 +29,9 @@ hyperparameters:                  # Tang et al. 2020
     net_arch: [256, 256]          # actor and critic hidden sizes
     actor_lr_scale: 0.1           # actor learning rate 1e-4 = 0.1 x critic's 1e-3
 env_overrides:
-  SnnBench/Hexapod-v0:            # Naya et al. 2021
+  SnnBench/Hexapod-v0: &naya2021  # Naya et al. 2021
     learning_rate: 5.0e-4
     batch_size: 100
     policy_kwargs:
       actor_lr_scale: 1.0         # one learning rate for actor and critic
+  SnnBench/HexapodTorque-v0: *naya2021  # the same values on the paper's prose robot

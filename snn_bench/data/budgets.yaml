@@ -25,7 +25,7 @@ short:
   steps:
     "SnnBench/MaplessNav-*": 20000
     "SnnBench/ArmReach*": 10000
-    "SnnBench/Hexapod-v0": 50000
+    "SnnBench/Hexapod*": 50000
     "*": 50000
   eval_episodes: 10
   eval_interval: 5000
@@ -39,7 +39,7 @@ paper:
   steps:
     "SnnBench/MaplessNav-*": 1000000
     "SnnBench/ArmReach*": 80000
-    "SnnBench/Hexapod-v0": 500000
+    "SnnBench/Hexapod*": 500000
     "*": 1000000
   max_episodes:
     "SnnBench/MaplessNav-Curriculum-v0": 1000

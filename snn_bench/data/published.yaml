@@ -68,9 +68,11 @@ hexapod_sweeps:
     suites:
       hexapod-alpha: {}
       quick: {alpha: 0.8}
+    # cot: Table 2, the authors' own CoT formula (snn_bench.envs.cot.paper_cost_of_transport),
+    # so these values become the rows' paper_cot metric, beside the measured paper_cot.
     paper_table: >-
       Table 1 (reward minus the survival reward, mean (SD) of 10 evaluations); Table 2 (cost of
-      transport, X: did not walk)
+      transport by the authors' formula, X: did not walk)
     reward_evaluations: 10
     alphas: [0.0, 0.2, 0.4, 0.6, 0.8, 1.0]
     rows:

@@ -120,6 +120,10 @@ def test_layers_stay_plain_linear_and_fp32_is_restored_bit_for_bit() -> None:
     set_layer_precision(layer, "fp32")
     assert layer_precision(layer) == "fp32" and "forward" not in layer.__dict__
     assert torch.equal(layer(x), plain(x))
+
+
+@needs_bf16
+def test_actor_layers_switch_between_bf16_and_fp32() -> None:
     actor = PopSanActor(4, 2, precision="bf16")
     actor(torch.zeros(3, 4))
     assert all(type(m) is nn.Linear and layer_precision(m) == "bf16" for m in actor.layers)
@@ -310,3 +314,14 @@ def test_rate_snn_and_sddpg_bf16_close_to_fp32() -> None:
         if isinstance(fast, RateSNN):  # the Linear+IF encoder reads real values: fp32
             assert layer_precision(fast.encoder.linear) == "fp32"
             assert all(layer_precision(layer) == "bf16" for layer in fast.layers)
+
+
+def test_no_bf16_environment_variable_turns_the_units_off(monkeypatch) -> None:
+    monkeypatch.setenv(precision_mod.NO_BF16_ENV, "1")
+    precision_mod.bf16_supported.cache_clear()
+    try:
+        assert not precision_mod.bf16_supported("cpu")
+        assert not precision_mod.bf16_supported("cuda")
+    finally:
+        monkeypatch.delenv(precision_mod.NO_BF16_ENV)
+        precision_mod.bf16_supported.cache_clear()
