@@ -35,7 +35,8 @@ ROLLOUT = Path(__file__).with_name("data") / "hexapod_rollout.npz"
 """20 steps from ``reset(seed=0)`` under :func:`rollout_actions`, recorded with
 :func:`record_rollout` (``python tests/envs/test_hexapod.py`` rewrites it)."""
 MODEL_CHECKSUM = "79ff091a730a5964"
-"""The first 16 hex digits of :func:`model_checksum` for dm-control 1.0.54's quadruped.xml (MuJoCo 4.2.0)."""
+"""The first 16 hex digits of :func:`model_checksum` for dm-control 1.0.54's quadruped.xml
+(MuJoCo 4.2.0)."""
 
 
 def rollout_actions(n: int, seed: int = 0) -> np.ndarray:
@@ -230,12 +231,12 @@ def test_zero_action_stands_for_the_whole_episode():
     env = gym.make(ENV_ID)
     env.reset(seed=0)
     total = distance = 0.0
-    for step in range(1000):
+    for _ in range(1000):
         _, reward, terminated, truncated, info = env.step(np.zeros(18, dtype=np.float32))
         total += reward
         distance += info["distance_m"]
         assert not terminated and not info["sim_unstable"]
-    assert truncated and step == 999
+    assert truncated
     assert env.unwrapped.physics.torso_upright() > 0.99
     assert total == pytest.approx(1000.0, abs=1.0) and abs(distance) < 0.01
 
