@@ -149,18 +149,46 @@ Version History
 
 from __future__ import annotations
 
+import importlib
 import math
+import os
+import sys
 import weakref
 from collections import deque
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-import pybullet as p
 from gymnasium import spaces
 
 from ._common import check_choice, check_int, check_number, env_name, validate_action
+
+
+def _import_without_banner(name: str) -> ModuleType:
+    """Module ``name``, imported with the process's stderr (file descriptor 2) pointed at the
+    null device, then restored.
+
+    PyBullet's C extension writes ``pybullet build time: <date>`` to file descriptor 2 when it
+    is first imported, below ``sys.stderr``, so only the descriptor can silence it. Anything
+    else written to stderr during that import is lost too; an exception it raises still comes
+    out, after stderr is restored. Already imported, the module is returned as it is.
+    """
+    if name in sys.modules:
+        return sys.modules[name]
+    sys.stderr.flush()
+    saved = os.dup(2)
+    try:
+        with open(os.devnull, "wb") as null:
+            os.dup2(null.fileno(), 2)
+        return importlib.import_module(name)
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+
+
+p = _import_without_banner("pybullet")
 
 ASSETS = Path(__file__).resolve().parent / "assets"
 ARM_URDF = ASSETS / "hollie_arm.urdf"

@@ -47,16 +47,27 @@ Arguments
     ``task``: one of ``HalfCheetah``, ``Hopper``, ``Walker2d``, ``Ant``; every other kwarg goes
     to Gymnasium's v5 constructor unchanged (e.g. ``ctrl_cost_weight``).
 
+Model loading
+    Gymnasium's v5 class builds the env, but its model is compiled by :func:`compile_model`:
+    Gymnasium's ``half_cheetah.xml`` sets the compiler attribute ``settotalmass``, which MuJoCo
+    (4.x) compiles with a deprecation warning printed on every build; :func:`compile_model`
+    applies it after compiling instead, to the same model, array for array, and so the same
+    rollouts. The other three models have no such attribute and compile as before.
+
 Version History
     v0: first release, on Gymnasium v5.
 """
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Sequence
+
 import gymnasium as gym
 import mujoco
 import numpy as np
 from gymnasium import spaces
+from gymnasium.envs.mujoco import MujocoEnv
 from gymnasium.envs.registration import load_env_creator
 
 from ._common import env_name, validate_action
@@ -125,9 +136,85 @@ class LocomotionInfo(gym.Wrapper):
         return obs.astype(np.float32), float(reward), terminated, truncated, info
 
 
+def compile_model(path: str) -> mujoco.MjModel:
+    """The MJCF model at ``path``, compiled as ``mujoco.MjModel.from_xml_path`` compiles it, but
+    without MuJoCo's deprecation warning for a ``<compiler settotalmass="M">`` attribute.
+
+    Such a model is compiled with the attribute cleared, then scaled the way the warning
+    advises: ``mj_setTotalmass`` (every body's mass and inertia times one factor, to total M)
+    and ``mj_setConst`` (the constants derived from them). The two statistics the compiler also
+    derives from the masses, which ``mj_setConst`` leaves alone, are set as the compiler sets
+    them: ``stat.meanmass``, the mean mass of the bodies other than the world, and
+    ``stat.meaninertia``, the mean diagonal of the joint-space inertia matrix at ``qpos0`` (the
+    constraint solver scales its tolerance by it). Both are summed in index order, as MuJoCo
+    sums them, so for Gymnasium's ``half_cheetah.xml`` the result equals the compiler's to the
+    bit (tested). A model without the attribute is compiled as ``from_xml_path`` compiles it.
+    """
+    spec = mujoco.MjSpec.from_file(path)
+    total_mass = spec.compiler.settotalmass
+    if total_mass <= 0:
+        return spec.compile()
+    spec.compiler.settotalmass = -1.0
+    model = spec.compile()
+    data = mujoco.MjData(model)
+    mujoco.mj_setTotalmass(model, total_mass)
+    mujoco.mj_setConst(model, data)
+    model.stat.meanmass = _mean_in_order(model.body_mass[1:])
+    mujoco.mj_resetData(model, data)
+    mujoco.mj_forward(model, data)
+    unit, column = np.zeros(model.nv), np.zeros(model.nv)
+    diagonal = []
+    for dof in range(model.nv):
+        unit[dof] = 1.0
+        mujoco.mj_mulM(model, data, column, unit)
+        diagonal.append(column[dof])
+        unit[dof] = 0.0
+    model.stat.meaninertia = _mean_in_order(diagonal)
+    return model
+
+
+def _mean_in_order(values: Sequence[float] | np.ndarray) -> float:
+    """The mean of ``values`` summed left to right in float64, as MuJoCo's C loops sum (numpy's
+    pairwise and Python's compensated ``sum`` can differ in the last bit)."""
+    total = 0.0
+    for value in values:
+        total += float(value)
+    return total / len(values)
+
+
+def build_env(env_class: type[MujocoEnv], **kwargs) -> MujocoEnv:
+    """``env_class(**kwargs)`` for a Gymnasium MuJoCo env class, its model compiled by
+    :func:`compile_model` instead of ``mujoco.MjModel.from_xml_path``.
+
+    ``MujocoEnv.__init__`` loads the model by calling ``self._initialize_simulation()``; the new
+    instance gets its own for the duration of ``__init__`` only. So the env stays an instance of
+    Gymnasium's class, with its spaces, its checks and its pickling (which rebuilds it from its
+    constructor arguments, the Gymnasium way, to the same model).
+    """
+    env = env_class.__new__(env_class)
+    env._initialize_simulation = functools.partial(_initialize_simulation, env)
+    try:
+        env_class.__init__(env, **kwargs)
+    finally:
+        del env._initialize_simulation
+    return env
+
+
+def _initialize_simulation(env: MujocoEnv) -> tuple[mujoco.MjModel, mujoco.MjData]:
+    """What ``MujocoEnv._initialize_simulation`` returns, the model compiled by
+    :func:`compile_model`: the model of ``env.fullpath`` with its offscreen framebuffer grown
+    (never shrunk) to the render size, and fresh data for it."""
+    model = compile_model(env.fullpath)
+    visual = model.vis.global_
+    visual.offwidth = max(visual.offwidth, env.width)
+    visual.offheight = max(visual.offheight, env.height)
+    return model, mujoco.MjData(model)
+
+
 def make_locomotion(task: str, **kwargs) -> LocomotionInfo:
-    """Build Gymnasium's ``<task>-v5`` env (without its registration wrappers) and wrap it."""
+    """Build Gymnasium's ``<task>-v5`` env (without its registration wrappers) with
+    :func:`build_env` and wrap it."""
     if task not in TASKS:
         raise ValueError(f"unknown locomotion task {task!r}; choose one of {TASKS}")
     creator = load_env_creator(gym.spec(f"{task}-v5").entry_point)
-    return LocomotionInfo(creator(**kwargs))
+    return LocomotionInfo(build_env(creator, **kwargs))
