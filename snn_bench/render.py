@@ -668,7 +668,7 @@ def _alpha_plot(
         for label, series in sorted(_group(rows, _series_label).items()):
             series.sort(key=lambda e: e["env_kwargs"]["alpha"])
             alphas = [e["env_kwargs"]["alpha"] for e in series]
-            values = [e["metrics"][metric] for e in series]
+            values = [e["metrics"].get(metric) for e in series]
             first = series[0]
             style = "-o" if first["spiking"] else "--s"
             color = colors[first["agent"]]

@@ -433,7 +433,9 @@ def _published(suite: str, agent: str, budget: str = "paper", **env_kwargs) -> d
 def test_published_numbers_are_those_of_the_papers():
     best = _published("hexapod-alpha", "popsan-sac", alpha=0.8)
     assert best["steps"] == 500_000
-    assert best["metrics"]["cot"]["mean"] == pytest.approx(1.640)
+    # Table 2 is the authors' own CoT formula: the rows' paper_cot, not the physical cot
+    assert best["metrics"]["paper_cot"]["mean"] == pytest.approx(1.640)
+    assert best["metrics"]["cot"] is None
     assert best["metrics"]["reward_without_survival"] == {
         "n": 10,
         "mean": 1465,
@@ -442,7 +444,7 @@ def test_published_numbers_are_those_of_the_papers():
         "iqm_ci": None,
     }
     td3 = _published("hexapod-alpha", "td3", budget="paper-200k", alpha=0.8)
-    assert td3["steps"] == 200_000 and td3["metrics"]["cot"] is None
+    assert td3["steps"] == 200_000 and td3["metrics"]["paper_cot"] is None
     assert td3["metrics"]["walked_rate"]["mean"] == 0.0
     assert td3["metrics"]["reward_without_survival"]["mean"] == pytest.approx(-153.6)
     assert len(leaderboard.published_entries("hexapod-alpha")) == 12 * 6
@@ -569,9 +571,9 @@ def test_render_writes_markdown_and_a_self_contained_page_with_every_plot(tmp_pa
     assert "## Suite `quick` (quick.json)" in markdown
     assert "### Published (from the papers)" in markdown
     assert '| Hexapod-v0 {"alpha":0.8} | popsan-sac | yes | smoke | 1,000 | 0 1 2 |' in markdown
-    assert "| success | CoT | walked | reward w/o survival |" in markdown
-    row = r'\| Hexapod-v0 \{"alpha":0.8\} \| popsan-sac \|.*\| 2.8 ± 0.1 \| 1 ± 0 \| 180 ± 20 \|'
-    assert re.search(row, markdown)  # CoT, walked, reward without survival
+    assert "| success | CoT | paper CoT | walked | reward w/o survival |" in markdown
+    row = r'\| Hexapod-v0 \{"alpha":0.8\} \| popsan-sac \|.*\| 2.8 ± 0.1 \|  \| 1 ± 0 \| 180 ± 20 \|'
+    assert re.search(row, markdown)  # CoT, paper CoT (none here), walked, w/o survival
     assert "walked: in measured rows, the share of evaluation episodes" in markdown
     assert "Naya, K., Kutsuzawa" in markdown and "| MaplessNav-Test-v0 | sddpg |" in markdown
     page = (out / "index.html").read_text()

@@ -142,6 +142,8 @@ def test_run_cell_writes_every_file_and_scores_the_hexapod(tmp_path, one_thread)
     assert scores["cot"]["per_episode"] == [
         c if w else None for c, w in zip(scores["cot"]["per_episode"], walked, strict=True)
     ]
+    assert scores["paper_cot"]["walked"] == sum(walked)  # the paper's formula, same episodes
+    assert len(scores["paper_cot"]["per_episode"]) == len(walked)
     assert scores["energy"]["loihi"] > 0 and scores["ops"]["synops"] > 0
     assert "reward_change" in scores["quantized_8bit"]
     config = read_json(tmp_path / "config.json")
