@@ -95,31 +95,38 @@ def _finite_vector(name: str, values: Sequence[float]) -> np.ndarray:
     return array
 
 
+PAPER_WEIGHT_N = 900.0
+"""The weight ``m g`` (N) the authors' CoT divides by: a constant of their code
+(``cost_of_transport.py``: "mg=600 -> 900, the legs' weight included"), not the model's
+147.3 kg x 9.81 = 1445 N."""
+
+
 def paper_cost_of_transport(
     energy: Sequence[float],
     x_velocity: Sequence[float],
-    total_mass_kg: float,
-    g: float = 9.81,
+    weight_n: float = PAPER_WEIGHT_N,
 ) -> float | None:
     """The seed paper's cost of transport of one episode, as the authors' code computes it.
 
-    Naya et al. 2021 (Table 2) from their code (public repository Katsumi-N/hexapod_walk_snn)::
+    Naya et al. 2021 (Table 2), from their code (public repository Katsumi-N/hexapod_walk_snn,
+    ``cost_of_transport.py`` over the per-step ``get_energy()`` and velocimeter x that
+    ``dm_suite_env.py`` logs)::
 
-        CoT_paper = sum_t E_t / (m * g * sum_t v_t)
+        CoT_paper = sum_t E_t / (900 * sum_t |v_t|)
 
-    with ``E_t = info["paper_cot_energy"]`` (``0.001 * sum_j |tau_j| |qdot_j|`` over the
-    hinges, :mod:`snn_bench.envs.hexapod`) and ``v_t = info["x_velocity"]`` (the torso-frame
-    forward velocity, m/s) of step t. It is not :func:`cost_of_transport`: its numerator is
-    not a work (no ``dt``, a factor 0.001) and its denominator sums velocities, not distances,
-    so it is on another scale; report it beside the physical CoT, never instead of it.
+    with ``E_t = info["paper_cot_energy"]`` (``0.001 * sum_j |tau_j| |qdot_j|`` over the 24
+    hinges, :mod:`snn_bench.envs.hexapod`), ``v_t = info["x_velocity"]`` (the velocimeter's
+    x, m/s) and 900 N their constant weight (:data:`PAPER_WEIGHT_N`). It is not
+    :func:`cost_of_transport`: its numerator is not a work (no ``dt``, a factor 0.001) and its
+    denominator sums speeds, not distances, so it is on another scale; report it beside the
+    physical CoT, never instead of it.
 
     Returns:
-        The ratio, or ``None`` when ``sum_t v_t <= 0`` (the robot did not move forward,
-        including an empty episode).
+        The ratio, or ``None`` when ``sum_t |v_t| = 0`` (including an empty episode).
 
     Raises:
         ValueError: the sequences differ in length or are not 1-D, a value is not finite, an
-            energy is negative, or the mass or ``g`` is not a finite positive number.
+            energy is negative, or ``weight_n`` is not a finite positive number.
     """
     work = _finite_vector("energy", energy)
     velocity = _finite_vector("x_velocity", x_velocity)
@@ -130,9 +137,8 @@ def paper_cost_of_transport(
         )
     if np.any(work < 0.0):
         raise ValueError(f"energy must be >= 0 (a sum of |tau| |qdot|), got {work.min()}")
-    mass = check_number("total_mass_kg", total_mass_kg, 0.0, low_open=True)
-    gravity = check_number("g", g, 0.0, low_open=True)
-    speed_sum = float(np.sum(velocity))
+    weight = check_number("weight_n", weight_n, 0.0, low_open=True)
+    speed_sum = float(np.sum(np.abs(velocity)))
     if speed_sum <= 0.0:
         return None
-    return float(np.sum(work)) / (mass * gravity * speed_sum)
+    return float(np.sum(work)) / (weight * speed_sum)

@@ -103,12 +103,13 @@ Cost of Transport
       (m g d)`` with ``P_t = info["power_w"]``, the servos' mechanical power ``sum_i
       |actuator_force_i * actuator_velocity_i|`` (W) at the end of the step;
     - the seed paper's, :func:`snn_bench.envs.cot.paper_cost_of_transport`, from the authors'
-      code: ``sum_t E_t / (m g sum_t v_t)`` with ``E_t = info["paper_cot_energy"] = 0.001 *
-      sum_j |tau_j| |qdot_j|`` over the 24 hinges, ``tau`` read from the torque sensors at the
-      leg sites (yaw: the hip site's z component, pitch: the hip's y, knee: the knee's y,
-      ankle: the ankle's z, as their code reads them; the ankle hinge turns about y, so its
-      term is the authors' choice, kept) and ``v_t`` the velocimeter x. It is on another
-      scale than the physical CoT; Table 2 of the paper reports it.
+      code: ``sum_t E_t / (900 sum_t |v_t|)`` with ``E_t = info["paper_cot_energy"] = 0.001 *
+      sum_j |tau_j| |qdot_j|`` over the 24 hinges (their ``get_energy()``), ``tau`` read from
+      the torque sensors at the leg sites (yaw: the hip site's z component, pitch: the hip's
+      y, knee: the knee's y, ankle: the ankle's z, as their code reads them; the ankle hinge
+      turns about y, so its term is the authors' choice, kept), ``v_t`` the velocimeter x and
+      900 N their constant weight (the model weighs 1445 N). It is on another scale than the
+      physical CoT; Table 2 of the paper reports it.
 
 Starting State
     The compiled pose (all hinges 0, servos at rest), turned about the vertical by a yaw drawn
@@ -377,6 +378,9 @@ class HexapodReadout:
                 for site, component in PAPER_COT_TORQUES.values()
             ]
         )
+        self._torque_buffer = np.empty(self._paper_torques.size)
+        self._speed_buffer = np.empty(len(self._dofs))
+        self._dofs_index = np.array(self._dofs)
         self._sensordata, self._qvel = data.sensordata, data.qvel
         self._xpos, self._xmat = data.xpos[torso], data.xmat[torso]
         self._actuator_force, self._actuator_velocity = data.actuator_force, data.actuator_velocity
@@ -406,8 +410,10 @@ class HexapodReadout:
     def paper_cot_energy(self) -> float:
         """The authors' per-step CoT energy, ``0.001 * sum_j |tau_j| |qdot_j|`` over the 24
         hinges (module docstring, Cost of Transport)."""
-        torques = np.abs(self._sensordata[self._paper_torques])
-        return PAPER_COT_SCALE * float(torques @ np.abs(self._qvel[self._dofs]))
+        torques, speeds = self._torque_buffer, self._speed_buffer
+        np.abs(np.take(self._sensordata, self._paper_torques, out=torques), out=torques)
+        np.abs(np.take(self._qvel, self._dofs_index, out=speeds), out=speeds)
+        return PAPER_COT_SCALE * float(torques.dot(speeds))
 
     def blew_up(self, observation: np.ndarray) -> bool:
         """Whether the physics blew up (:func:`snn_bench.envs.walking.blew_up`)."""
@@ -529,7 +535,7 @@ class HexapodTask(base.Task):
         return {
             "forward": self.forward_reward_weight * velocity,
             "survive": 0.0 if turned_over else self.survive_reward,
-            "energy": -self.alpha * float(ctrl @ ctrl),
+            "energy": -self.alpha * float(ctrl.dot(ctrl)),
         }
 
     def reward_terms(self, physics: HexapodPhysics) -> dict[str, float]:

@@ -140,13 +140,14 @@ class SeededEpisodes(gym.Wrapper):
 
 class EpisodeTerms(gym.Wrapper):
     """Sums ``info["reward_terms"]`` and the :data:`SUMMED_INFO` keys an env reports per
-    episode during evaluation (and keeps ``total_mass_kg``); with ``pairs``, the ``i``-th
+    episode during evaluation; with ``pairs``, the ``i``-th
     reset plays the world's fixed start-goal pair ``i`` (reset option ``pair``: the navigation
     test world)."""
 
-    SUMMED_INFO = ("distance_m", "paper_cot_energy", "x_velocity")
+    SUMMED_INFO = ("distance_m", "paper_cot_energy")
     """Per-step info values summed over an episode (``distance_m`` is always there, 0 for an
-    env without it; the others only where the env reports them)."""
+    env without it; the others only where the env reports them); ``abs_x_velocity`` sums
+    ``|info["x_velocity"]|`` (the paper's CoT denominator)."""
 
     def __init__(self, env: gym.Env, pairs: bool = False) -> None:
         super().__init__(env)
@@ -167,8 +168,8 @@ class EpisodeTerms(gym.Wrapper):
         for name in self.SUMMED_INFO:
             if name in info:
                 sums[name] = sums.get(name, 0.0) + float(info[name])
-        if "total_mass_kg" in info:
-            sums["total_mass_kg"] = float(info["total_mass_kg"])
+        if "x_velocity" in info:
+            sums["abs_x_velocity"] = sums.get("abs_x_velocity", 0.0) + abs(info["x_velocity"])
         for name, value in info.get("reward_terms", {}).items():
             sums[name] = sums.get(name, 0.0) + float(value)
         return obs, reward, terminated, truncated, info
@@ -490,9 +491,7 @@ def _hexapod_scores(terms: list[dict[str, float]], rewards: list[float]) -> dict
     if all("paper_cot_energy" in t for t in terms):
         paper["paper_cot"] = cot_summary(
             [
-                paper_cost_of_transport(
-                    [t["paper_cot_energy"]], [t["x_velocity"]], t["total_mass_kg"]
-                )
+                paper_cost_of_transport([t["paper_cot_energy"]], [t["abs_x_velocity"]])
                 if flag
                 else None
                 for t, flag in zip(terms, flags, strict=True)

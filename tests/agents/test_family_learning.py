@@ -9,11 +9,15 @@ policy are scored on the same seeded episodes of a fresh env:
   ``popsan-td3`` and its DNN baseline ``td3``, ``HOPPER_STEPS`` env steps each. Margin: a
   return of at least 3 x the random policy's and 60 more, on at least one of ``HOPPER_SEEDS``
   (tried in order; the test stops at the first seed that passes).
-* ``SnnBench/Hexapod-v0`` (alpha 0; a random policy, like zero torque, stands: about 1 reward
-  per step, and jitters backwards a few cm): forward *distance*, ``info["distance_m"]`` summed
-  over each episode, so standing still does not pass. ``popsan-ppo`` and its DNN baseline
-  ``ppo``, ``HEXAPOD_STEPS`` env steps each in 200-step episodes. Margin: at least
-  ``HEXAPOD_MARGIN_M`` further per episode than the random policy.
+* ``SnnBench/Hexapod-v0`` (the authors' robot, alpha 0; zero and uniform random actions both
+  stand, about 1 reward per step, and move a few cm): the harness's ``walked`` rule (summed
+  ``info["distance_m"]`` >= 1 m). ``sac`` with its shipped hyperparameters (``sac.yaml`` and
+  its hexapod overrides, 256-256, the paper's learning rate) for the ``short`` budget of the
+  hexapod-alpha suite (``HEXAPOD_SAC_STEPS`` = 20k steps, 10k of them random warm-up) must walk
+  in at least ``HEXAPOD_WALKED`` of ``HEXAPOD_EVAL`` deterministic 1000-step episodes, on the
+  first of ``HEXAPOD_SAC_SEEDS`` that gets there. ``popsan-ppo`` and ``ppo``, ``HEXAPOD_STEPS``
+  env steps each in 200-step episodes, must go at least ``HEXAPOD_MARGIN_M`` further per
+  episode than the random policy.
 
 Budgets replace the papers' (10^6 steps): small networks (64-64), larger learning rates, a
 short random warm-up, shorter episodes for the hexapod. Measured (seed 0, deterministic on one
@@ -26,12 +30,12 @@ env                agent       trained                         random
 =================  ==========  ==============================  ==============================
 Hopper-v0          popsan-td3  return 165.4                    return 21.8
 Hopper-v0          td3         return 177.6                    return 21.8
-Hexapod-v0         popsan-ppo  0.45 m per episode              -0.07 m (zero torque: 0.00 m)
-Hexapod-v0         ppo         4.35 m per episode              -0.07 m
 =================  ==========  ==============================  ==============================
 
-So in these budgets PopSAN matches its DNN baseline on the hopper but walks about a tenth as
-far on the hexapod: it walks, the DNN walks much faster.
+On the authors' hexapod (AMD EPYC, AVX2 only, 2026-12-20, seed 0): ``sac`` after 20k steps
+walked in 10 of 10 evaluation episodes, 4.7-6.4 m each (its evaluations at 10k and 15k steps:
+0.0 m and 2.6-8.1 m), in 379 s of wall time on the loaded 2-core machine. The PPO figures are
+in the test's printed output (``-s``) and the hexapod issue's note.
 
 One seed is not a result that holds across machines: torch's float32 kernels round differently
 on another CPU, and a 15k-step TD3 run diverges from there. On an AMD EPYC (2026-12-19) the
@@ -48,6 +52,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from snn_bench.agents import make_model
+from snn_bench.envs.hexapod import walked
 from stable_baselines3.common.vec_env import DummyVecEnv
 
 import snn_bench  # noqa: F401  (registers SnnBench/*)
@@ -65,6 +70,10 @@ HOPPER_RUN = {
     "policy_kwargs": {"net_arch": [64, 64], "actor_lr_scale": 0.1},
 }
 HEXAPOD = "SnnBench/Hexapod-v0"
+HEXAPOD_SAC_STEPS = 20_000
+HEXAPOD_SAC_SEEDS = (0, 1)
+HEXAPOD_EVAL = 10
+HEXAPOD_WALKED = 8
 HEXAPOD_EPISODE_STEPS = 200
 HEXAPOD_STEPS = 100_000
 HEXAPOD_MARGIN_M = 0.25
@@ -151,3 +160,34 @@ def test_hexapod_walks_further_than_a_random_policy(name):
         f"{baseline_distance:.3f} m ({baseline:.1f}) after {HEXAPOD_STEPS} steps"
     )
     assert distance >= baseline_distance + HEXAPOD_MARGIN_M, (distance, baseline_distance)
+
+
+@pytest.mark.timeout(1500)
+def test_sac_walks_on_the_hexapod_after_the_short_budget():
+    """``sac`` on ``SnnBench/Hexapod-v0`` at alpha 0, with its shipped hyperparameters: after
+    ``HEXAPOD_SAC_STEPS`` steps it walks (the harness's rule) in >= ``HEXAPOD_WALKED`` of
+    ``HEXAPOD_EVAL`` deterministic episodes, on the first of ``HEXAPOD_SAC_SEEDS`` that does
+    (it fails when none does)."""
+    counts = {}
+    for seed in HEXAPOD_SAC_SEEDS:
+        model = make_model("sac", HEXAPOD, seed=seed)
+        model.learn(HEXAPOD_SAC_STEPS)
+        policy = trained(model)
+        env = gym.make(HEXAPOD)
+        distances = []
+        for episode in range(HEXAPOD_EVAL):
+            obs, _ = env.reset(seed=100 + episode)
+            distance, done = 0.0, False
+            while not done:
+                obs, _, terminated, truncated, info = env.step(policy(obs, env))
+                distance += info["distance_m"]
+                done = terminated or truncated
+            distances.append(distance)
+        env.close()
+        counts[seed] = sum(walked(d) for d in distances)
+        print(
+            f"sac on {HEXAPOD}, seed {seed}: walked {counts[seed]} of {HEXAPOD_EVAL}, {distances}"
+        )
+        if counts[seed] >= HEXAPOD_WALKED:
+            break
+    assert max(counts.values()) >= HEXAPOD_WALKED, counts

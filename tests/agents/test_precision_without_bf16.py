@@ -22,9 +22,22 @@ PRECISION_TESTS = Path(__file__).with_name("test_precision.py")
 def test_precision_tests_pass_without_bf16_units() -> None:
     env = {**os.environ, precision_mod.NO_BF16_ENV: "1"}
     result = subprocess.run(
-        [sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider", "--benchmark-disable",
-         "-rs", str(PRECISION_TESTS)],
-        env=env, capture_output=True, text=True, timeout=500, check=False,
+        [
+            sys.executable,
+            "-m",
+            "pytest",
+            "-q",
+            "-p",
+            "no:cacheprovider",
+            "--benchmark-disable",
+            "-rs",
+            str(PRECISION_TESTS),
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=500,
+        check=False,
     )
     assert result.returncode == 0, result.stdout[-4000:] + result.stderr[-2000:]
     assert "no bfloat16 matrix units" in result.stdout  # the needs_bf16 guards took effect

@@ -1,11 +1,12 @@
 """Speed of ``SnnBench/Hexapod-v0``'s ``env.step`` against the raw physics it runs.
 
-Target (the project's quality targets): ``env.step`` of the env as ``gym.make`` returns it
-takes at most 1.3 x the time of its 4 raw ``mujoco.mj_step`` calls on the same model
-(Gymnasium's Ant-v5 is about 1.3 x; a dm_control-suite hexapod was measured at about 2.1 x).
+Target: ``env.step`` of the env as ``gym.make`` returns it takes at most 1.25 x the time of its
+4 raw ``mujoco.mj_step`` calls on the same model (the hexapod issue's target for the authors'
+robot; the quality table's is 1.3 x; Gymnasium's Ant-v5 about 1.3-1.6 x).
 
 Both sides run the same trajectory: 100 steps of the same seeded random actions from the env's
-reset state; the raw side writes each action into ``data.ctrl`` and calls
+reset state; the raw side writes each action, already rescaled to the actuators' ``ctrlrange``
+as the env does (the rescale is the env's cost), into ``data.ctrl`` and calls
 ``mujoco.mj_step(model, data, 4)`` on a private ``MjData`` of the env's model. The ratio is
 the best of many interleaved blocks of each, so that noise from other processes on a shared
 machine cancels; it is recorded in ``extra_info`` (with Ant-v5's ratio, measured the same way,
@@ -24,7 +25,7 @@ import pytest
 
 import snn_bench  # noqa: F401  (registers the ids)
 
-TARGET_RATIO = 1.3
+TARGET_RATIO = 1.25
 STEPS = 100
 BLOCKS = 30
 
@@ -47,6 +48,8 @@ class _SideBySide:
         self.data = mujoco.MjData(self.model)
         shape = (STEPS, *self.env.action_space.shape)
         self.actions = list(np.random.default_rng(0).uniform(-1.0, 1.0, shape).astype(np.float32))
+        to_ctrl = getattr(unwrapped, "to_ctrl", None)  # the hexapod's servo-range rescale
+        self.ctrls = [to_ctrl(a) for a in self.actions] if to_ctrl else self.actions
 
     def reset_env(self) -> None:
         self.env.reset(seed=0)
@@ -63,7 +66,7 @@ class _SideBySide:
 
     def raw_steps(self) -> None:
         model, data, ctrl, substeps = self.model, self.data, self.data.ctrl, self.substeps
-        for action in self.actions:
+        for action in self.ctrls:
             ctrl[:] = action
             mujoco.mj_step(model, data, substeps)
 
@@ -95,7 +98,7 @@ def test_raw_four_mj_steps(benchmark, hexapod):
 
 @pytest.mark.benchmark(group="hexapod-step")
 def test_hexapod_env_step(benchmark, hexapod):
-    """100 x ``env.step`` of ``gym.make("SnnBench/Hexapod-v0")``; target <= 1.3 x the raw."""
+    """100 x ``env.step`` of ``gym.make("SnnBench/Hexapod-v0")``; target <= 1.25 x the raw."""
     benchmark.pedantic(hexapod.env_steps, setup=hexapod.reset_env, rounds=BLOCKS)
     env_us, raw_us, ratio = hexapod.ratio(2 if benchmark.disabled else BLOCKS)
     benchmark.extra_info.update(

@@ -341,13 +341,16 @@ def test_both_cots_of_a_walking_rollout_match_a_hand_computation():
     np.testing.assert_allclose(energy, hand_energy, rtol=1e-12)
     physical = cost_of_transport(power, distance, mass, env.unwrapped.dt)
     assert physical == pytest.approx(sum(hand_power) * 0.02 / (mass * 9.81 * sum(distance)))
-    paper = paper_cost_of_transport(energy, velocity, mass)
-    assert paper == pytest.approx(sum(hand_energy) / (mass * 9.81 * sum(velocity)))
-    assert paper_cost_of_transport([1.0], [-0.5], mass) is None
+    paper = paper_cost_of_transport(energy, velocity)
+    assert paper == pytest.approx(sum(hand_energy) / (900.0 * sum(abs(v) for v in velocity)))
+    assert paper_cost_of_transport([1.0, 1.0], [-0.5, 0.5]) == pytest.approx(2.0 / 900.0)
+    assert paper_cost_of_transport([1.0], [0.0]) is None
     with pytest.raises(ValueError, match="one value per step"):
-        paper_cost_of_transport([1.0, 2.0], [1.0], mass)
+        paper_cost_of_transport([1.0, 2.0], [1.0])
     with pytest.raises(ValueError, match="energy must be >= 0"):
-        paper_cost_of_transport([-1.0], [1.0], mass)
+        paper_cost_of_transport([-1.0], [1.0])
+    with pytest.raises(ValueError, match="weight_n"):
+        paper_cost_of_transport([1.0], [1.0], weight_n=0.0)
 
 
 def test_out_of_range_actions_are_clipped_and_counted():

@@ -572,7 +572,9 @@ def test_render_writes_markdown_and_a_self_contained_page_with_every_plot(tmp_pa
     assert "### Published (from the papers)" in markdown
     assert '| Hexapod-v0 {"alpha":0.8} | popsan-sac | yes | smoke | 1,000 | 0 1 2 |' in markdown
     assert "| success | CoT | paper CoT | walked | reward w/o survival |" in markdown
-    row = r'\| Hexapod-v0 \{"alpha":0.8\} \| popsan-sac \|.*\| 2.8 ± 0.1 \|  \| 1 ± 0 \| 180 ± 20 \|'
+    row = (
+        r'\| Hexapod-v0 \{"alpha":0.8\} \| popsan-sac \|.*\| 2.8 ± 0.1 \|  \| 1 ± 0 \| 180 ± 20 \|'
+    )
     assert re.search(row, markdown)  # CoT, paper CoT (none here), walked, w/o survival
     assert "walked: in measured rows, the share of evaluation episodes" in markdown
     assert "Naya, K., Kutsuzawa" in markdown and "| MaplessNav-Test-v0 | sddpg |" in markdown
