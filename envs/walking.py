@@ -91,9 +91,9 @@ def sensor_addresses(model: mujoco.MjModel, names: list[str]) -> list[int]:
 def blew_up(bad_state_warnings: np.ndarray, observation: np.ndarray) -> bool:
     """Whether MuJoCo warned of a bad state (``data.warning.number[BAD_STATE]``, a view) or
     ``observation`` is not finite; clears the warnings so that the next blow-up is reported."""
-    # count_nonzero is the cheapest NumPy reduction for these small arrays.
-    warned = np.count_nonzero(bad_state_warnings)
-    if warned or np.count_nonzero(np.isfinite(observation)) < observation.size:
+    # ndarray methods, not NumPy's Python-level functions: this runs every step. The float64
+    # sum of float32 values cannot overflow, so it is finite exactly when every value is.
+    if bad_state_warnings.any() or not math.isfinite(observation.sum(dtype=np.float64)):
         bad_state_warnings[:] = 0
         return True
     return False
