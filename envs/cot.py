@@ -63,15 +63,7 @@ def cost_of_transport(
             power is negative, the mass, ``dt_s`` or ``g`` is not a finite positive number, or
             ``min_distance_m`` is not a finite number >= 0.
     """
-    power = _finite_vector("power_w", power_w)
-    distance = _finite_vector("distance_m", distance_m)
-    if power.shape != distance.shape:
-        raise ValueError(
-            f"power_w and distance_m must have one value per step each, got {power.size} "
-            f"and {distance.size} values"
-        )
-    if np.any(power < 0.0):
-        raise ValueError(f"power_w must be >= 0 (a sum of |tau * qdot|), got {power.min()}")
+    power, distance = _per_step("power_w", power_w, "distance_m", distance_m, "|tau * qdot|")
     mass = check_number("total_mass_kg", total_mass_kg, 0.0, low_open=True)
     dt = check_number("dt_s", dt_s, 0.0, low_open=True)
     gravity = check_number("g", g, 0.0, low_open=True)
@@ -80,6 +72,22 @@ def cost_of_transport(
     if travelled <= threshold:
         return None
     return float(np.sum(power)) * dt / (mass * gravity * travelled)
+
+
+def _per_step(
+    name: str, values: Sequence[float], other_name: str, other: Sequence[float], summed: str
+) -> tuple[np.ndarray, np.ndarray]:
+    """Two finite 1-D per-step sequences of one length, the first non-negative (a sum of
+    ``summed``), as float64 arrays; ``ValueError`` naming the bad one otherwise."""
+    first, second = _finite_vector(name, values), _finite_vector(other_name, other)
+    if first.shape != second.shape:
+        raise ValueError(
+            f"{name} and {other_name} must have one value per step each, got {first.size} "
+            f"and {second.size} values"
+        )
+    if np.any(first < 0.0):
+        raise ValueError(f"{name} must be >= 0 (a sum of {summed}), got {first.min()}")
+    return first, second
 
 
 def _finite_vector(name: str, values: Sequence[float]) -> np.ndarray:
@@ -128,15 +136,7 @@ def paper_cost_of_transport(
         ValueError: the sequences differ in length or are not 1-D, a value is not finite, an
             energy is negative, or ``weight_n`` is not a finite positive number.
     """
-    work = _finite_vector("energy", energy)
-    velocity = _finite_vector("x_velocity", x_velocity)
-    if work.shape != velocity.shape:
-        raise ValueError(
-            f"energy and x_velocity must have one value per step each, got {work.size} "
-            f"and {velocity.size} values"
-        )
-    if np.any(work < 0.0):
-        raise ValueError(f"energy must be >= 0 (a sum of |tau| |qdot|), got {work.min()}")
+    work, velocity = _per_step("energy", energy, "x_velocity", x_velocity, "|tau| |qdot|")
     weight = check_number("weight_n", weight_n, 0.0, low_open=True)
     speed_sum = float(np.sum(np.abs(velocity)))
     if speed_sum <= 0.0:

@@ -156,31 +156,29 @@ Version History
 
 from __future__ import annotations
 
-import collections
 import copy
 import functools
-import inspect
 import math
 import xml.etree.ElementTree as ET
 
-import gymnasium as gym
 import mujoco
 import numpy as np
-from dm_control import mujoco as dm_mujoco
 from dm_control.rl import control
-from dm_control.suite import base, common, quadruped
+from dm_control.suite import common, quadruped
 from gymnasium import spaces
 
-from ._common import check_bool, check_choice, check_int, check_number, env_name, validate_action
+from ._common import env_name, validate_action
 from .walking import (
-    BAD_STATE,
     WALKED_MIN_DISTANCE_M,
-    Pose,
-    blew_up,
+    WalkerEnv,
+    WalkerPhysics,
+    WalkerReadout,
+    WalkerTask,
+    dm_environment,
     forward_progress,
+    make_task,
     sensor_addresses,
     span,
-    torso_pose,
     walked,
 )
 
@@ -329,7 +327,7 @@ def _add_sensors(sensors: ET.Element) -> None:
     sensors.append(ET.Element("subtreelinvel", name="torso_subtreelinvel", body="torso"))
 
 
-class HexapodReadout:
+class HexapodReadout(WalkerReadout):
     """What a step of the hexapod reads from MuJoCo: observation, torso pose, velocity, power,
     the paper's CoT energy, blow-up.
 
@@ -350,12 +348,11 @@ class HexapodReadout:
         if names != HINGES:
             raise ValueError(f"{_OWNER}: hinges {names}, expected {HINGES}")
         self._dofs = [int(model.jnt_dofadr[j]) for j in hinge_ids]
-        torso = model.body("torso").id
+        self._bind_torso(model, data)
         toe_names = [f"force_toe_{leg}" for leg in LEGS]
         toe_names += [f"torque_toe_{leg}" for leg in TOE_TORQUE_ORDER]
         self._toe_sensors = data.sensordata[span(sensor_addresses(model, toe_names), _OWNER)]
         self._toes = np.empty(self._toe_sensors.size)
-        self._upright = data.xmat[torso, 8:9]
         self._velocimeter = data.sensordata[span(sensor_addresses(model, ["velocimeter"]), _OWNER)]
         self._parts = (
             data.qpos[span([int(model.jnt_qposadr[j]) for j in hinge_ids], _OWNER)],
@@ -382,30 +379,15 @@ class HexapodReadout:
         self._speed_buffer = np.empty(len(self._dofs))
         self._dofs_index = np.array(self._dofs)
         self._sensordata, self._qvel = data.sensordata, data.qvel
-        self._xpos, self._xmat = data.xpos[torso], data.xmat[torso]
-        self._actuator_force, self._actuator_velocity = data.actuator_force, data.actuator_velocity
-        self._bad_state_warnings = data.warning.number[BAD_STATE]
 
     def observation(self) -> np.ndarray:
         """The 112 observation values (float32, a new array), as the module docstring lists."""
         np.arcsinh(self._toe_sensors, out=self._toes)
         return np.concatenate(self._parts, axis=None, dtype=np.float32)
 
-    def pose(self) -> Pose:
-        """The torso's :data:`Pose`, for :func:`forward_progress`."""
-        return torso_pose(self._xpos, self._xmat)
-
-    def upright(self) -> float:
-        """Uprightness: the torso's z axis dotted with world z (1 upright, -1 upside down)."""
-        return float(self._upright[0])
-
     def forward_velocity(self) -> float:
         """The velocimeter's x: the torso's forward velocity in its own frame (m/s)."""
         return float(self._velocimeter[0])
-
-    def power(self) -> float:
-        """Mechanical power of all servos, ``sum |actuator_force * actuator_velocity|`` (W)."""
-        return float(np.dot(np.abs(self._actuator_force), np.abs(self._actuator_velocity)))
 
     def paper_cot_energy(self) -> float:
         """The authors' per-step CoT energy, ``0.001 * sum_j |tau_j| |qdot_j|`` over the 24
@@ -415,15 +397,12 @@ class HexapodReadout:
         np.abs(np.take(self._qvel, self._dofs_index, out=speeds), out=speeds)
         return PAPER_COT_SCALE * float(torques.dot(speeds))
 
-    def blew_up(self, observation: np.ndarray) -> bool:
-        """Whether the physics blew up (:func:`snn_bench.envs.walking.blew_up`)."""
-        return blew_up(self._bad_state_warnings, observation)
 
-
-class HexapodPhysics(dm_mujoco.Physics):
+class HexapodPhysics(WalkerPhysics):
     """The hexapod's MuJoCo physics with the suite quadruped's accessors; ``readout`` is its
     :class:`HexapodReadout`."""
 
+    readout_class = HexapodReadout
     readout: HexapodReadout
 
     @classmethod
@@ -431,32 +410,12 @@ class HexapodPhysics(dm_mujoco.Physics):
         """The physics of :func:`model_xml`."""
         return cls.from_xml_string(model_xml(), assets=common.ASSETS)
 
-    def _reload_from_data(self, data) -> None:
-        super()._reload_from_data(data)
-        self.readout = HexapodReadout(self.model.ptr, self.data.ptr)
-
-    def torso_upright(self) -> float:
-        """Uprightness: the torso's z axis dotted with world z (1 upright, -1 upside down)."""
-        return self.readout.upright()
-
     def torso_velocity(self) -> np.ndarray:
         """The velocimeter: torso linear velocity in the torso frame (m/s)."""
         return self.named.data.sensordata["velocimeter"].copy()
 
-    def torso_position(self) -> np.ndarray:
-        """Torso position in the world frame (m)."""
-        return self.named.data.xpos["torso"].copy()
 
-    def actuator_power(self) -> float:
-        """Mechanical power of all servos, sum |actuator_force * actuator_velocity| (W)."""
-        return self.readout.power()
-
-    def total_mass(self) -> float:
-        """Total mass of the robot (kg)."""
-        return float(self.model.body_mass.sum())
-
-
-class HexapodTask(base.Task):
+class HexapodTask(WalkerTask):
     """Walk forward: reward ``w_f * v + s - alpha * sum(a^2)``; the episode ends upside down.
 
     ``v`` is the velocimeter's x after the step; ``a`` the control in actuator units.
@@ -473,6 +432,9 @@ class HexapodTask(base.Task):
         ValueError: a kwarg is not a number in its range.
     """
 
+    name = _NAME
+    observation_parts = OBSERVATION_PARTS
+
     def __init__(
         self,
         alpha: float = 0.0,
@@ -482,21 +444,14 @@ class HexapodTask(base.Task):
         survive_reward: float = 1.0,
         random=None,
     ):
-        self.alpha = check_number("alpha", alpha, 0.0, 1.0, owner=_NAME)
-        self.upright_threshold = check_number(
-            "upright_threshold", upright_threshold, -1.0, 1.0, high_open=True, owner=_NAME
+        super().__init__(
+            alpha,
+            upright_threshold,
+            random_initial_yaw,
+            forward_reward_weight,
+            survive_reward,
+            random,
         )
-        self.random_initial_yaw = check_bool("random_initial_yaw", random_initial_yaw, owner=_NAME)
-        self.forward_reward_weight = check_number(
-            "forward_reward_weight", forward_reward_weight, 0.0, owner=_NAME
-        )
-        self.survive_reward = check_number("survive_reward", survive_reward, 0.0, owner=_NAME)
-        super().__init__(random=random)
-
-    def initialize_episode(self, physics: HexapodPhysics) -> None:
-        """Start from the compiled pose at a random yaw, drawn from the task's ``random``."""
-        self.initialize_pose(physics, self.random)
-        super().initialize_episode(physics)
 
     def initialize_pose(self, physics: HexapodPhysics, rng) -> None:
         """Reset ``physics`` to the compiled pose, turned by a yaw drawn from ``U(0, 2 pi)``
@@ -518,39 +473,11 @@ class HexapodTask(base.Task):
                 return
         raise RuntimeError(f"{_NAME}: no non-contacting start height found")
 
-    def get_observation(self, physics: HexapodPhysics) -> collections.OrderedDict:
-        """The observation (:meth:`HexapodReadout.observation`) split into its named parts."""
-        flat = physics.readout.observation()
-        return collections.OrderedDict(
-            (name, flat[part]) for name, part in OBSERVATION_PARTS.items()
-        )
-
-    def is_turned_over(self, upright: float) -> bool:
-        """Whether uprightness ``upright`` is below ``upright_threshold``."""
-        return upright < self.upright_threshold
-
-    def terms(self, velocity: float, turned_over: bool, ctrl: np.ndarray) -> dict[str, float]:
-        """The reward's terms from the velocimeter x (m/s), whether it turned over and the
-        control applied, in the order of :data:`REWARD_TERMS`; the reward is their sum."""
-        return {
-            "forward": self.forward_reward_weight * velocity,
-            "survive": 0.0 if turned_over else self.survive_reward,
-            "energy": -self.alpha * float(ctrl.dot(ctrl)),
-        }
-
     def reward_terms(self, physics: HexapodPhysics) -> dict[str, float]:
         """:meth:`terms` of the step ``physics`` has just made."""
         readout = physics.readout
-        turned_over = self.is_turned_over(readout.upright())
+        turned_over = self.is_fallen(readout.upright())
         return self.terms(readout.forward_velocity(), turned_over, physics.data.ctrl)
-
-    def get_reward(self, physics: HexapodPhysics) -> float:
-        """``forward + survive + energy``."""
-        return sum(self.reward_terms(physics).values())
-
-    def get_termination(self, physics: HexapodPhysics) -> float | None:
-        """Discount 0 when turned over, else ``None`` (the episode goes on)."""
-        return 0.0 if self.is_turned_over(physics.readout.upright()) else None
 
 
 def load_dm_env(random=None, **task_kwargs) -> control.Environment:
@@ -560,19 +487,14 @@ def load_dm_env(random=None, **task_kwargs) -> control.Environment:
     ``random`` and ``task_kwargs`` are :class:`HexapodTask`'s. dm_control raises
     ``PhysicsError`` on a blow-up; :class:`HexapodEnv` truncates instead.
     """
-    physics = HexapodPhysics.build()
-    task = _task(task_kwargs, random)
-    time_limit = 1000 * N_SUBSTEPS * physics.model.opt.timestep
-    return control.Environment(physics, task, time_limit=time_limit, n_sub_steps=N_SUBSTEPS)
+    return dm_environment(HexapodPhysics.build(), _task(task_kwargs, random), N_SUBSTEPS)
 
 
-class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
+class HexapodEnv(WalkerEnv):
     """``SnnBench/Hexapod-v0``; the module docstring is the spec."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
-
-    _CACHED = ("_model", "_data", "_opt", "_ctrl", "_readout", "_renderer")
-    """Raw MuJoCo views and the renderer: rebuilt after unpickling, never pickled."""
+    name = _NAME
+    camera = "x"
 
     def __init__(
         self,
@@ -583,38 +505,18 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
     ):
         """``task_kwargs``: :class:`HexapodTask`'s (``alpha`` ... ``survive_reward``, module
         docstring, Arguments)."""
-        modes = (None, *self.metadata["render_modes"])
-        self.render_mode = check_choice("render_mode", render_mode, modes, owner=_NAME)
-        self._frame_size = (
-            check_int("height", height, owner=_NAME),
-            check_int("width", width, owner=_NAME),
-        )
         self.task = _task(task_kwargs)
-        self.physics = HexapodPhysics.build()
-        self._total_mass = self.physics.total_mass()
+        super().__init__(HexapodPhysics.build(), render_mode, width, height)
         low, high = self.physics.model.actuator_ctrlrange.T.copy()
         self._ctrl_mid, self._ctrl_half = 0.5 * (high + low), 0.5 * (high - low)
         self.action_space = spaces.Box(-1.0, 1.0, (len(ACTUATORS),), np.float32)
         bound = np.full(OBS_SIZE, _FLOAT32_MAX, dtype=np.float32)
         bound[TORSO_UPRIGHT] = 1.0
         self.observation_space = spaces.Box(-bound, bound, dtype=np.float32)
-        self._bind()
-
-    @property
-    def dt(self) -> float:
-        """Control step (s): 4 physics steps of the model's timestep."""
-        return self._opt.timestep * N_SUBSTEPS
 
     def to_ctrl(self, action: np.ndarray) -> np.ndarray:
         """An action in ``[-1, 1]`` rescaled to the actuators' ``ctrlrange`` (Action Space)."""
         return self._ctrl_mid + self._ctrl_half * np.asarray(action, dtype=np.float64)
-
-    def _bind(self) -> None:
-        """Cache the raw ``mjModel``/``mjData`` and the physics' readout for the fast step."""
-        self._model, self._data = self.physics.model.ptr, self.physics.data.ptr
-        self._opt, self._ctrl = self._model.opt, self._data.ctrl
-        self._readout = self.physics.readout
-        self._renderer = None
 
     def reset(
         self, *, seed: int | None = None, options: dict | None = None
@@ -642,7 +544,7 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
         else:
             distance = forward_progress(start, readout.pose())
             velocity = readout.forward_velocity()
-            terminated = self.task.is_turned_over(readout.upright())
+            terminated = self.task.is_fallen(readout.upright())
             terms = self.task.terms(velocity, terminated, ctrl)
             power = readout.power()
             paper_energy = readout.paper_cot_energy()
@@ -658,38 +560,7 @@ class HexapodEnv(gym.Env[np.ndarray, np.ndarray]):
         }
         return obs, sum(terms.values()), terminated, unstable, info
 
-    def render(self) -> np.ndarray | None:
-        """An RGB frame (uint8, height x width x 3) from the camera tracking the robot."""
-        if self.render_mode is None:
-            gym.logger.warn(f"{_NAME}: render() called without render_mode='rgb_array'")
-            return None
-        if self._renderer is None:
-            height, width = self._frame_size
-            visual = self._model.vis.global_
-            visual.offwidth, visual.offheight = (
-                max(width, visual.offwidth),
-                max(height, visual.offheight),
-            )
-            self._renderer = mujoco.Renderer(self._model, height, width)
-        self._renderer.update_scene(self._data, camera="x")
-        return self._renderer.render()
-
-    def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
-
-    def __getstate__(self) -> dict:
-        return {k: v for k, v in self.__dict__.items() if k not in self._CACHED}
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self._bind()
-
 
 def _task(kwargs: dict, random=None) -> HexapodTask:
     """:class:`HexapodTask` from env kwargs; an unknown kwarg is a ``ValueError`` naming it."""
-    unknown = set(kwargs) - (set(inspect.signature(HexapodTask).parameters) - {"random"})
-    if unknown:
-        raise ValueError(f"{_NAME}: unknown kwarg(s) {sorted(unknown)}")
-    return HexapodTask(**kwargs, random=random)
+    return make_task(HexapodTask, kwargs, random, _NAME)

@@ -139,36 +139,31 @@ Version History
 
 from __future__ import annotations
 
-import collections
-import inspect
 import math
 from pathlib import Path
 
-import gymnasium as gym
 import mujoco
 import numpy as np
-from dm_control import mujoco as dm_mujoco
 from dm_control.rl import control
-from dm_control.suite import base
 from gymnasium import spaces
 
 from ._common import (
-    check_bool,
-    check_choice,
-    check_int,
     check_number,
     env_name,
     validate_action,
 )
 from .walking import (
-    BAD_STATE,
     WALKED_MIN_DISTANCE_M,
     Pose,
-    blew_up,
+    WalkerEnv,
+    WalkerPhysics,
+    WalkerReadout,
+    WalkerTask,
+    dm_environment,
     forward_progress,
+    make_task,
     sensor_addresses,
     span,
-    torso_pose,
     walked,
 )
 
@@ -208,7 +203,7 @@ _OWNER = "hexapod_torque.xml"
 _FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
-class HexapodTorqueReadout:
+class HexapodTorqueReadout(WalkerReadout):
     """What a step of the hexapod reads from MuJoCo: observation, torso pose, power, blow-up.
 
     The one definition :class:`HexapodTorqueTask` (dm_control) and :class:`HexapodTorqueEnv`
@@ -225,7 +220,7 @@ class HexapodTorqueReadout:
 
     def __init__(self, model: mujoco.MjModel, data: mujoco.MjData):
         joints = [model.joint(name) for name in LEG_JOINTS]
-        torso = model.body("torso").id
+        self._bind_torso(model, data)
         leg_dofs = span([j.dofadr[0] for j in joints], _OWNER)
         motor_dofs = [model.joint(name).dofadr[0] for name in ACTUATED_JOINTS]
         if motor_dofs != [leg_dofs.start + 4 * (i // 3) + i % 3 for i in range(len(motor_dofs))]:
@@ -236,7 +231,6 @@ class HexapodTorqueReadout:
         toes = span(sensor_addresses(model, toe_names), _OWNER)
         self._toe_sensors = data.sensordata[toes]
         self._toes = np.empty(self._toe_sensors.size)
-        self._upright = data.xmat[torso, 8:9]
         self._parts = (
             data.qpos[span([j.qposadr[0] for j in joints], _OWNER)],
             data.qvel[leg_dofs],
@@ -255,59 +249,21 @@ class HexapodTorqueReadout:
             raise ValueError(
                 f"hexapod_torque.xml: observation parts of sizes {sizes}, not {expected}"
             )
-        self._xpos, self._xmat = data.xpos[torso], data.xmat[torso]
-        self._actuator_force, self._actuator_velocity = data.actuator_force, data.actuator_velocity
-        self._bad_state_warnings = data.warning.number[BAD_STATE]
 
     def observation(self) -> np.ndarray:
         """The 112 observation values (float32, a new array), as the module docstring lists."""
         np.arcsinh(self._toe_sensors, out=self._toes)
         return np.concatenate(self._parts, axis=None, dtype=np.float32)
 
-    def pose(self) -> Pose:
-        """The torso's :data:`Pose`, for :func:`forward_progress`."""
-        return torso_pose(self._xpos, self._xmat)
 
-    def upright(self) -> float:
-        """Uprightness: the torso's z axis dotted with world z (1 upright, -1 upside down)."""
-        return float(self._upright[0])
-
-    def power(self) -> float:
-        """Mechanical power of all motors, ``sum |actuator_force * actuator_velocity|`` (W)."""
-        return float(np.dot(np.abs(self._actuator_force), np.abs(self._actuator_velocity)))
-
-    def blew_up(self, observation: np.ndarray) -> bool:
-        """Whether the physics blew up (:func:`snn_bench.envs.walking.blew_up`)."""
-        return blew_up(self._bad_state_warnings, observation)
-
-
-class HexapodTorquePhysics(dm_mujoco.Physics):
+class HexapodTorquePhysics(WalkerPhysics):
     """The hexapod's MuJoCo physics; ``readout`` is its :class:`HexapodTorqueReadout`."""
 
+    readout_class = HexapodTorqueReadout
     readout: HexapodTorqueReadout
 
-    def _reload_from_data(self, data) -> None:
-        super()._reload_from_data(data)
-        self.readout = HexapodTorqueReadout(self.model.ptr, self.data.ptr)
 
-    def torso_upright(self) -> float:
-        """Uprightness: the torso's z axis dotted with world z (1 upright, -1 upside down)."""
-        return self.readout.upright()
-
-    def torso_position(self) -> np.ndarray:
-        """Torso position in the world frame (m)."""
-        return self.named.data.xpos["torso"].copy()
-
-    def actuator_power(self) -> float:
-        """Mechanical power of all motors, sum |actuator_force * actuator_velocity| (W)."""
-        return self.readout.power()
-
-    def total_mass(self) -> float:
-        """Total mass of the robot (kg)."""
-        return float(self.model.body_mass.sum())
-
-
-class HexapodTorqueTask(base.Task):
+class HexapodTorqueTask(WalkerTask):
     """Walk forward: reward ``w_f * v + s - alpha * sum(a^2)``; the episode ends when it falls.
 
     ``v`` is the step's :func:`forward_progress` over the control step, from the torso pose
@@ -326,6 +282,9 @@ class HexapodTorqueTask(base.Task):
         ValueError: a kwarg is not a number in its range.
     """
 
+    name = _NAME
+    observation_parts = OBSERVATION_PARTS
+
     def __init__(
         self,
         alpha: float = 0.0,
@@ -336,25 +295,18 @@ class HexapodTorqueTask(base.Task):
         survive_reward: float = 1.0,
         random=None,
     ):
-        self.alpha = check_number("alpha", alpha, 0.0, 1.0, owner=_NAME)
-        self.upright_threshold = check_number(
-            "upright_threshold", upright_threshold, -1.0, 1.0, high_open=True, owner=_NAME
-        )
         self.reset_noise_scale = check_number(
             "reset_noise_scale", reset_noise_scale, 0.0, owner=_NAME
         )
-        self.random_initial_yaw = check_bool("random_initial_yaw", random_initial_yaw, owner=_NAME)
-        self.forward_reward_weight = check_number(
-            "forward_reward_weight", forward_reward_weight, 0.0, owner=_NAME
-        )
-        self.survive_reward = check_number("survive_reward", survive_reward, 0.0, owner=_NAME)
         self._start_pose: Pose = (0.0, 0.0, 1.0, 0.0)
-        super().__init__(random=random)
-
-    def initialize_episode(self, physics: HexapodTorquePhysics) -> None:
-        """Start from the jittered standing pose, drawn from the task's ``random``."""
-        self.initialize_pose(physics, self.random)
-        super().initialize_episode(physics)
+        super().__init__(
+            alpha,
+            upright_threshold,
+            random_initial_yaw,
+            forward_reward_weight,
+            survive_reward,
+            random,
+        )
 
     def initialize_pose(self, physics: HexapodTorquePhysics, rng) -> None:
         """Jitter the hinges of the standing pose (qpos0) by ``U(-scale, scale)`` from ``rng``,
@@ -376,40 +328,12 @@ class HexapodTorqueTask(base.Task):
         self._start_pose = physics.readout.pose()
         super().before_step(action, physics)
 
-    def get_observation(self, physics: HexapodTorquePhysics) -> collections.OrderedDict:
-        """The observation (:meth:`HexapodTorqueReadout.observation`) split into its named parts."""
-        flat = physics.readout.observation()
-        return collections.OrderedDict(
-            (name, flat[part]) for name, part in OBSERVATION_PARTS.items()
-        )
-
-    def is_fallen(self, upright: float) -> bool:
-        """Whether uprightness ``upright`` is below ``upright_threshold``."""
-        return upright < self.upright_threshold
-
-    def terms(self, velocity: float, fallen: bool, ctrl: np.ndarray) -> dict[str, float]:
-        """The reward's terms from the step's forward velocity (m/s), its fall and the control
-        applied, in the order of :data:`REWARD_TERMS`; the reward is their sum."""
-        return {
-            "forward": self.forward_reward_weight * velocity,
-            "survive": 0.0 if fallen else self.survive_reward,
-            "energy": -self.alpha * float(ctrl @ ctrl),
-        }
-
     def reward_terms(self, physics: HexapodTorquePhysics) -> dict[str, float]:
         """:meth:`terms` of the step ``physics`` has just made."""
         progress = forward_progress(self._start_pose, physics.readout.pose())
         velocity = progress / (physics.timestep() * N_SUBSTEPS)
         fallen = self.is_fallen(physics.readout.upright())
         return self.terms(velocity, fallen, physics.data.ctrl)
-
-    def get_reward(self, physics: HexapodTorquePhysics) -> float:
-        """``forward + survive + energy``."""
-        return sum(self.reward_terms(physics).values())
-
-    def get_termination(self, physics: HexapodTorquePhysics) -> float | None:
-        """Discount 0 when fallen, else ``None`` (the episode goes on)."""
-        return 0.0 if self.is_fallen(physics.readout.upright()) else None
 
 
 def load_dm_env(random=None, **task_kwargs) -> control.Environment:
@@ -418,19 +342,16 @@ def load_dm_env(random=None, **task_kwargs) -> control.Environment:
     ``random`` and ``task_kwargs`` are :class:`HexapodTorqueTask`'s. dm_control raises
     ``PhysicsError`` on a blow-up; :class:`HexapodTorqueEnv` truncates instead.
     """
-    physics = HexapodTorquePhysics.from_xml_path(str(MODEL_PATH))
-    task = _task(task_kwargs, random)
-    time_limit = 1000 * N_SUBSTEPS * physics.model.opt.timestep
-    return control.Environment(physics, task, time_limit=time_limit, n_sub_steps=N_SUBSTEPS)
+    return dm_environment(
+        HexapodTorquePhysics.from_xml_path(str(MODEL_PATH)), _task(task_kwargs, random), N_SUBSTEPS
+    )
 
 
-class HexapodTorqueEnv(gym.Env[np.ndarray, np.ndarray]):
+class HexapodTorqueEnv(WalkerEnv):
     """``SnnBench/HexapodTorque-v0``; the module docstring is the spec."""
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 50}
-
-    _CACHED = ("_model", "_data", "_opt", "_ctrl", "_readout", "_renderer")
-    """Raw MuJoCo views and the renderer: rebuilt after unpickling, never pickled."""
+    name = _NAME
+    camera = "track"
 
     def __init__(
         self,
@@ -441,34 +362,16 @@ class HexapodTorqueEnv(gym.Env[np.ndarray, np.ndarray]):
     ):
         """``task_kwargs``: :class:`HexapodTorqueTask`'s (``alpha`` ... ``survive_reward``, module
         docstring, Arguments)."""
-        modes = (None, *self.metadata["render_modes"])
-        self.render_mode = check_choice("render_mode", render_mode, modes, owner=_NAME)
-        self._frame_size = (
-            check_int("height", height, owner=_NAME),
-            check_int("width", width, owner=_NAME),
-        )
         self.task = _task(task_kwargs)
-        self.physics = HexapodTorquePhysics.from_xml_path(str(MODEL_PATH))
-        self._total_mass = self.physics.total_mass()
+        super().__init__(
+            HexapodTorquePhysics.from_xml_path(str(MODEL_PATH)), render_mode, width, height
+        )
         gear = self.physics.model.actuator_gear[:, 0]
         self.action_space = spaces.Box(-1.0, 1.0, (len(ACTUATED_JOINTS),), np.float32)
         high = np.full(OBS_SIZE, _FLOAT32_MAX, dtype=np.float32)
         high[ACTUATOR_TORQUES] = gear
         high[TORSO_UPRIGHT] = 1.0
         self.observation_space = spaces.Box(-high, high, dtype=np.float32)
-        self._bind()
-
-    @property
-    def dt(self) -> float:
-        """Control step (s): 4 physics steps of the model's timestep."""
-        return self._opt.timestep * N_SUBSTEPS
-
-    def _bind(self) -> None:
-        """Cache the raw ``mjModel``/``mjData`` and the physics' readout for the fast step."""
-        self._model, self._data = self.physics.model.ptr, self.physics.data.ptr
-        self._opt, self._ctrl = self._model.opt, self._data.ctrl
-        self._readout = self.physics.readout
-        self._renderer = None
 
     def reset(
         self, *, seed: int | None = None, options: dict | None = None
@@ -510,39 +413,7 @@ class HexapodTorqueEnv(gym.Env[np.ndarray, np.ndarray]):
         }
         return obs, sum(terms.values()), terminated, unstable, info
 
-    def render(self) -> np.ndarray | None:
-        """An RGB frame (uint8, height x width x 3) from the camera tracking the torso."""
-        if self.render_mode is None:
-            gym.logger.warn("HexapodTorque-v0: render() called without render_mode='rgb_array'")
-            return None
-        if self._renderer is None:
-            height, width = self._frame_size
-            visual = self._model.vis.global_
-            visual.offwidth, visual.offheight = (
-                max(width, visual.offwidth),
-                max(height, visual.offheight),
-            )
-            self._renderer = mujoco.Renderer(self._model, height, width)
-        self._renderer.update_scene(self._data, camera="track")
-        return self._renderer.render()
-
-    def close(self) -> None:
-        if self._renderer is not None:
-            self._renderer.close()
-            self._renderer = None
-
-    def __getstate__(self) -> dict:
-        return {k: v for k, v in self.__dict__.items() if k not in self._CACHED}
-
-    def __setstate__(self, state: dict) -> None:
-        self.__dict__.update(state)
-        self._bind()
-
 
 def _task(kwargs: dict, random=None) -> HexapodTorqueTask:
-    """:class:`HexapodTorqueTask` from env kwargs; an unknown kwarg is a ``ValueError`` naming
-    it."""
-    unknown = set(kwargs) - (set(inspect.signature(HexapodTorqueTask).parameters) - {"random"})
-    if unknown:
-        raise ValueError(f"{_NAME}: unknown kwarg(s) {sorted(unknown)}")
-    return HexapodTorqueTask(**kwargs, random=random)
+    """:class:`HexapodTorqueTask` from env kwargs (an unknown kwarg is a ``ValueError``)."""
+    return make_task(HexapodTorqueTask, kwargs, random, _NAME)

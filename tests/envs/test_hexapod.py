@@ -363,8 +363,10 @@ def test_out_of_range_actions_are_clipped_and_counted():
     np.testing.assert_allclose(env.unwrapped.physics.data.ctrl[:3], [1.0, -1.0, 0.4])
 
 
-def test_corrupted_velocities_truncate_and_reset_recovers():
-    env = gym.make(ENV_ID)
+@pytest.mark.parametrize("env_id", [ENV_ID, "SnnBench/HexapodTorque-v0"])
+def test_corrupted_velocities_truncate_and_reset_recovers(env_id):
+    """Both hexapods (their shared :func:`snn_bench.envs.walking.blew_up`)."""
+    env = gym.make(env_id)
     env.reset(seed=0)
     for _ in range(2):  # every blow-up is reported, not only the first
         env.unwrapped.physics.data.qvel[:] = np.nan

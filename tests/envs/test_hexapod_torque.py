@@ -501,20 +501,6 @@ def test_walking_backwards_has_no_cost_of_transport():
     assert cost_of_transport(power, distance, infos[0]["total_mass_kg"], dt) is None
 
 
-def test_corrupted_velocities_truncate_and_reset_recovers():
-    env = gym.make(ENV_ID)
-    env.reset(seed=0)
-    for _ in range(2):  # every blow-up is reported, not only the first
-        env.unwrapped.physics.data.qvel[:] = np.nan
-        obs, reward, terminated, truncated, info = env.step(np.zeros(18, dtype=np.float32))
-        assert info["sim_unstable"] and truncated and not terminated
-        assert reward == 0.0 == sum(info["reward_terms"].values())
-        assert env.observation_space.contains(obs)
-    env.reset(seed=0)
-    obs, _, _, truncated, info = env.step(np.zeros(18, dtype=np.float32))
-    assert not info["sim_unstable"] and not truncated and np.all(np.isfinite(obs))
-
-
 def test_huge_timestep_blow_up_never_raises():
     env = gym.make(ENV_ID)
     env.reset(seed=0)
