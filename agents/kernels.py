@@ -6,13 +6,14 @@ the neuron's elementwise recurrence runs step by step. This module runs that rec
 compiled loop (numba, for float32/float64 tensors on the CPU) or in a tight loop of elementwise
 torch ops (any other device or dtype), and computes the backward pass through time by hand.
 
-Exactness contract: every function here performs, element by element, the same floating-point
-operations in the same order as the step-by-step definitions (:mod:`.neurons`) evaluated by
-autograd, including where two gradient contributions meet (IEEE addition is commutative, and
-no value here receives more than two contributions, except an encoder activation, which sums
-its ``T`` contributions last step first, as autograd's engine does). Outputs and gradients are
-therefore bit-identical to the naive loop (tested in ``tests/agents/test_time_batching.py``);
-numba compiles without fast-math, so nothing is reassociated or fused into FMAs.
+Exactness contract: every neuron and encoder function here performs, element by element, the
+same floating-point operations in the same order as the step-by-step definitions
+(:mod:`.neurons`) evaluated by autograd, including where two gradient contributions meet
+(IEEE addition is commutative, and no value here receives more than two contributions, except
+an encoder activation, which sums its ``T`` contributions last step first, as autograd's
+engine does). Outputs and gradients are therefore bit-identical to the naive loop (tested in
+``tests/agents/test_time_batching.py``); numba compiles without fast-math, so nothing is
+reassociated or fused into FMAs.
 
 Layout: every sequence tensor is time-major, ``[T, *shape]``; kernels see it as ``[T, E]``.
 
@@ -28,6 +29,13 @@ Public entry points (autograd-aware; gradients flow to the inputs):
 * :func:`bernoulli_spikes` — ``s_t ~ Bernoulli(a)`` for each step, straight-through ``ds/da = 1``.
 * :func:`gaussian_field` — PopSAN's receptive fields ``exp(-0.5 ((o - mean) / std)^2)``, the
   torch expression's operations and gradients in one compiled loop around ``torch.exp``.
+
+Spike products (not bit-exact; within float32 rounding, see their docstrings):
+
+* :func:`spike_linear` — a layer fed binary spikes: the sum of the weight columns of the
+  inputs that spiked, and its weight gradient over the spikes only.
+* :func:`time_weighted_input` — the gradient a spike generator with a straight-through,
+  time-weighted gradient gets through the layer it feeds, from one product over the batch.
 
 Memory: the neuron Functions save only their input currents; the backward pass recomputes the
 forward recurrence chunk by chunk (cheaper than storing and reloading the potentials).
@@ -331,6 +339,85 @@ def _gauss_backward_nb(ga, a, obs, mean, std, p, g_d, g_std):  # p = (-0.5, 2)
                 g_std[b, i, j] = (-gz) * ((d / s) / s)
 
 
+# Spike x weight products: a layer whose input is binary spikes adds up the weight rows of its
+# inputs that spiked instead of multiplying by every zero (PopSAN's encoder spikes into layer 1
+# have density about 0.11, its hidden layers about 0.25). The indices of the spikes, row by row
+# (CSR), serve the product and its weight gradient.
+
+
+@njit(cache=True, nogil=True)
+def _spike_rows_nb(x, ptr, idx):
+    """CSR of a ``[R, K]`` matrix's non-zeros: row ``r``'s are at the columns
+    ``idx[ptr[r]:ptr[r+1]]`` (ascending). Returns whether every value is 0 or 1."""
+    n_rows, n_cols = x.shape
+    n = 0
+    bad = 0
+    for r in range(n_rows):
+        ptr[r] = n
+        row = x[r]
+        for k in range(n_cols):  # branch-free compress: write always, advance on a spike
+            idx[n] = k
+            n += row[k] != 0
+        for k in range(n_cols):  # a separate loop, so that it vectorises
+            bad |= (row[k] != 0) & (row[k] != 1)
+    ptr[n_rows] = n
+    return bad == 0
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _add_rows(o, m, src, rows, q, end):
+    """``o[:m] += sum of src[rows[i], :m] for i in [q, end)``, eight rows per pass, added
+    pairwise before they reach ``o`` (one store per eight rows)."""
+    while q + 8 <= end:
+        w0, w1, w2, w3 = src[rows[q]], src[rows[q + 1]], src[rows[q + 2]], src[rows[q + 3]]
+        w4, w5, w6, w7 = src[rows[q + 4]], src[rows[q + 5]], src[rows[q + 6]], src[rows[q + 7]]
+        for j in range(m):
+            o[j] += ((w0[j] + w1[j]) + (w2[j] + w3[j])) + ((w4[j] + w5[j]) + (w6[j] + w7[j]))
+        q += 8
+    while q < end:
+        w = src[rows[q]]
+        for j in range(m):
+            o[j] += w[j]
+        q += 1
+
+
+@njit(cache=True, nogil=True)
+def _spike_product_nb(ptr, idx, wt, bias, out):
+    """``out[r] = bias + sum of wt[k] over the spiking columns k of row r`` (``wt`` is the
+    weight transposed, ``[K, N]``)."""
+    n_rows, n = out.shape
+    for r in range(n_rows):
+        o = out[r]
+        for j in range(n):
+            o[j] = bias[j]
+        _add_rows(o, n, wt, idx, ptr[r], ptr[r + 1])
+
+
+@njit(cache=True, nogil=True)
+def _spike_weight_grad_nb(ptr, idx, n_cols, g, gwt):
+    """``gwt[k] = sum of g[r] over the rows r where column k spiked`` (the weight gradient
+    transposed, ``[K, N]``): the CSR turned into columns (CSC) first."""
+    n_rows, n = g.shape
+    nnz = ptr[n_rows]
+    cptr = np.zeros(n_cols + 1, np.int64)
+    for q in range(nnz):
+        cptr[idx[q] + 1] += 1
+    for k in range(n_cols):
+        cptr[k + 1] += cptr[k]
+    fill = cptr[:-1].copy()
+    rows = np.empty(nnz, np.int32)
+    for r in range(n_rows):
+        for q in range(ptr[r], ptr[r + 1]):
+            k = idx[q]
+            rows[fill[k]] = r
+            fill[k] += 1
+    for k in range(n_cols):
+        o = gwt[k]
+        for j in range(n):
+            o[j] = 0
+        _add_rows(o, n, g, rows, cptr[k], cptr[k + 1])
+
+
 # ---------------------------------------------------------------- torch twins of the kernels
 
 
@@ -594,6 +681,54 @@ class _Gauss(torch.autograd.Function):
         return g_obs, (-g_d).sum(0), g_std.sum(0)
 
 
+def _spike_product(ptr, idx, weight, bias):
+    wt = weight.detach().t().contiguous()
+    out = torch.empty((len(ptr) - 1, weight.shape[0]), dtype=weight.dtype)
+    b = bias.detach() if bias is not None else torch.zeros(weight.shape[0], dtype=weight.dtype)
+    _spike_product_nb(ptr, idx, wt.numpy(), b.numpy(), out.numpy())
+    return out
+
+
+class _SpikeLinear(torch.autograd.Function):
+    @staticmethod
+    def forward(ctx, x, weight, bias, ptr, idx):
+        ctx.save_for_backward(weight)
+        ctx.csr = (ptr, idx, x.shape[1])
+        ctx.has_bias = bias is not None
+        return _spike_product(ptr, idx, weight, bias)
+
+    @staticmethod
+    def backward(ctx, g):
+        (weight,) = ctx.saved_tensors
+        ptr, idx, n_cols = ctx.csr
+        g = g.contiguous()
+        gx = g.mm(weight) if ctx.needs_input_grad[0] else None
+        gw = None
+        if ctx.needs_input_grad[1]:
+            gwt = torch.empty((n_cols, g.shape[1]), dtype=g.dtype)
+            _spike_weight_grad_nb(ptr, idx, n_cols, g.numpy(), gwt.numpy())
+            gw = gwt.t().contiguous()
+        gb = g.sum(0) if ctx.has_bias and ctx.needs_input_grad[2] else None
+        return gx, gw, gb, None, None
+
+
+class _TimeWeightedInput(torch.autograd.Function):
+    @staticmethod
+    def forward(ctx, current, a, weight, weights):
+        ctx.save_for_backward(weight)
+        ctx.weights = weights
+        return current.view_as(current)
+
+    @staticmethod
+    def backward(ctx, g):
+        (weight,) = ctx.saved_tensors
+        steps = g.view(len(ctx.weights), -1, g.shape[-1])
+        combined = steps[-1] * ctx.weights[-1]
+        for t in range(len(ctx.weights) - 2, -1, -1):
+            combined = combined + steps[t] * ctx.weights[t]
+        return g, combined.mm(weight), None, None
+
+
 # ----------------------------------------------------------------------------- entry points
 
 
@@ -672,3 +807,63 @@ def gaussian_field(
     if _needs_graph(obs, mean, std):
         return _Gauss.apply(obs, mean, std)
     return _gauss_forward(obs, mean, std)
+
+
+SPIKE_DENSITY_LIMIT = 0.4
+"""Above this fraction of spiking inputs :func:`spike_linear` multiplies densely (measured on a
+2-core AMD EPYC with AVX2: the spike product takes 0.37 x the dense ``addmm``'s time at
+density 0.11 and 0.6 x at 0.25; about equal near 0.4)."""
+SPIKE_MIN_ROWS = 64
+"""Below this many rows :func:`spike_linear` multiplies densely: the spike product reads the
+weight transposed, and copying it (made per call: a weight can change without a version bump,
+e.g. SB3's target updates through ``.data``) costs more than a small dense product."""
+
+
+def spike_linear(x: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor | None) -> torch.Tensor:
+    """``x @ weight^T + bias`` for a layer fed spikes, ``x`` ``[R, K]``, ``weight`` ``[N, K]``.
+
+    For a float32 CPU ``x`` of at least :data:`SPIKE_MIN_ROWS` rows of only 0s and 1s with at
+    most :data:`SPIKE_DENSITY_LIMIT` ones, row ``r`` is ``bias`` plus the sum of the weight
+    columns of ``r``'s spikes (a compiled loop over the spikes' indices), and the weight
+    gradient is, per input ``k``, the sum of the output gradient rows where ``k`` spiked:
+    about ``1 / density`` times fewer operations than the dense product and its weight
+    gradient. The input gradient stays the dense ``g @ weight``. Every product of a spike and
+    a weight is exact, so the result differs from the dense product only in the order of the
+    additions: within float32 rounding, ``|error| <= (spikes + 1) * 2^-24 * (|bias| + sum of
+    |W| over the spikes)`` per element (the standard bound of a sum in any order). Any other
+    input (another dtype or device, real values, denser spikes, few rows) gets
+    :func:`torch.nn.functional.linear`, bit for bit.
+    """
+    native = x.device.type == "cpu" and x.dtype == weight.dtype == torch.float32 and x.dim() == 2
+    if not native or x.shape[0] < SPIKE_MIN_ROWS or not x.shape[1]:
+        return torch.nn.functional.linear(x, weight, bias)
+    x = x.contiguous()
+    ptr = np.empty(x.shape[0] + 1, np.int32)
+    idx = np.empty(x.numel(), np.int32)
+    binary = _spike_rows_nb(x.detach().numpy(), ptr, idx)
+    if not binary or ptr[-1] > SPIKE_DENSITY_LIMIT * x.numel():
+        return torch.nn.functional.linear(x, weight, bias)
+    if _needs_graph(x, weight, *(() if bias is None else (bias,))):
+        return _SpikeLinear.apply(x, weight, bias, ptr, idx)
+    return _spike_product(ptr, idx, weight, bias)
+
+
+def time_weighted_input(
+    current: torch.Tensor, a: torch.Tensor, weight: torch.Tensor, weights: tuple[float, ...]
+) -> torch.Tensor:
+    """``current`` ``[T * B, N]`` (a layer's output for input spikes ``s_t`` of all ``T``
+    steps), given the gradient it would pass, through those spikes, to the activations ``a``
+    ``[B, K]`` that made them, when the spike generator's straight-through gradient is
+    ``dL/da = sum_t weights[t] * dL/ds_t`` (:meth:`.population.PopulationEncoder.time_weights`).
+
+    With ``dL/ds_t = g_t @ weight`` that is ``dL/da = (sum_t weights[t] g_t) @ weight``: one
+    ``[B, N] x [N, K]`` product instead of the ``[T * B, N] x [N, K]`` one and the generator's
+    backward recursion (the same value within float32 rounding: the sums are reordered and
+    the recursion's constant factors multiplied out). The value of ``current`` is returned
+    unchanged and its own gradient passes through; ``weight`` gets nothing here (the layer
+    gives it its gradient). Call it on the output of a layer whose input spikes were made from
+    ``a`` without a graph.
+    """
+    if not _needs_graph(a):
+        return current
+    return _TimeWeightedInput.apply(current, a, weight.detach(), weights)

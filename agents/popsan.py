@@ -13,8 +13,21 @@ Time batching: each ``nn.Linear`` in :attr:`PopSanActor.layers` is called once p
 as a module, on the input spikes of all ``T`` steps at once, shape ``[T * B, in_features]``,
 time-major (row ``t * B + b`` is sample ``b`` at step ``t``); its forward hooks therefore see
 binary spikes of that shape. Each neuron module in :attr:`PopSanActor.neurons` receives the
-currents ``[T, B, n]`` and runs its recurrence fused over time (:mod:`.kernels`). The result
-is bit-for-bit the step-by-step definition (tested).
+currents ``[T, B, n]`` and runs its recurrence fused over time (:mod:`.kernels`).
+
+Spike products (fp32 mode, float32 on the CPU): every layer's input is binary spikes (the
+encoder's into layer 1 have density about 0.11 on the hexapod, the hidden layers' about 0.25),
+so each layer computes through :class:`SpikeInputForward` (:func:`.kernels.spike_linear`: the
+sum of the weight columns of the inputs that spiked, and a weight gradient over the spikes
+only). While the encoder is trained and nothing observes it (no hook on it, no instance
+``forward``), its spikes reach layer 1 without a graph and
+:func:`.kernels.time_weighted_input` gives it its straight-through gradient from one
+``[B, N] x [N, K]`` product instead of the ``[T * B, N] x [N, K]`` input gradient of layer 1
+and the encoder's backward recursion. Both reorder float32 sums only: the result equals the
+dense path within float32 rounding (a spike differs only where a membrane potential sits
+within that rounding of the threshold; tested in ``tests/agents/test_spike_products.py``).
+In float64 and off the CPU the layers multiply densely and the result is bit-for-bit the
+step-by-step definition (tested in ``tests/agents/test_time_batching.py``).
 """
 
 from __future__ import annotations
@@ -26,10 +39,24 @@ from itertools import pairwise
 import torch
 from torch import nn
 
+from . import kernels
 from .common import CheckedNetwork, check_sizes, run_layers
 from .neurons import CurrentLIF
 from .population import PopulationDecoder, PopulationEncoder
+from .precision import layer_precision
 from .surrogate import Surrogate
+
+
+class SpikeInputForward:
+    """The instance-level ``forward`` of an ``nn.Linear`` fed spikes in fp32:
+    :func:`.kernels.spike_linear` (the spike product on float32 CPU spikes, ``F.linear``
+    otherwise). The layer stays an ``nn.Linear``, called as a module."""
+
+    def __init__(self, layer: nn.Linear):
+        self.layer = layer
+
+    def __call__(self, x: torch.Tensor) -> torch.Tensor:
+        return kernels.spike_linear(x, self.layer.weight, self.layer.bias)
 
 
 class PopSanActor(CheckedNetwork):
@@ -109,8 +136,37 @@ class PopSanActor(CheckedNetwork):
 
     def pre_tanh_batch(self, obs: torch.Tensor) -> torch.Tensor:
         """:meth:`pre_tanh` of a batch ``[batch, obs_dim]`` (no validation)."""
-        spikes = run_layers(self.encoder(obs), self.layers, self.neurons)
-        return self.decoder(spikes)
+        if not self._encoder_gradient_by_time_weights(obs):
+            return self.decoder(run_layers(self.encoder(obs), self.layers, self.neurons))
+        first = self.layers[0]
+        a = self.encoder.activation(obs).reshape(obs.shape[0], -1)
+        spikes = self.encoder.spike_trains(a.detach())
+        current = first(spikes.view(-1, first.in_features))
+        current = kernels.time_weighted_input(current, a, first.weight, self.encoder.time_weights())
+        spikes = self.neurons[0](current.view(self.timesteps, -1, first.out_features))
+        return self.decoder(run_layers(spikes, self.layers[1:], self.neurons[1:]))
+
+    def _encoder_gradient_by_time_weights(self, obs: torch.Tensor) -> bool:
+        """Whether this call trains the encoder through :func:`.kernels.time_weighted_input`
+        (module docstring): a graph is being recorded, in float32 on the CPU, with layer 1 in
+        fp32 and nothing observing the encoder module (no hook, no instance ``forward``)."""
+        enc, first = self.encoder, self.layers[0]
+        return (
+            torch.is_grad_enabled()
+            and (enc.mean.requires_grad or enc.std.requires_grad or obs.requires_grad)
+            and obs.device.type == "cpu"
+            and obs.dtype == first.weight.dtype == torch.float32
+            and layer_precision(first) == "fp32"
+            and "forward" not in enc.__dict__
+            and not (enc._forward_hooks or enc._forward_pre_hooks)
+        )
+
+    def _set_layer_precision(self, precision: str) -> None:
+        super()._set_layer_precision(precision)
+        if precision == "fp32":
+            for layer in self.layers:
+                if not isinstance(layer.__dict__.get("forward"), SpikeInputForward):
+                    layer.forward = SpikeInputForward(layer)
 
     def forward_batch(self, obs: torch.Tensor) -> torch.Tensor:
         return torch.tanh(self.pre_tanh_batch(obs))

@@ -82,10 +82,27 @@ class PopulationEncoder(nn.Module):
         return kernels.gaussian_field(obs, self.mean, self.std)
 
     def forward(self, obs: torch.Tensor) -> torch.Tensor:
-        a = self.activation(obs).reshape(obs.shape[0], self.obs_dim * self.pop)
+        return self.spike_trains(self.activation(obs).reshape(obs.shape[0], -1))
+
+    def spike_trains(self, a: torch.Tensor) -> torch.Tensor:
+        """The spikes ``[T, batch, obs_dim * pop]`` of activations ``a`` ``[batch, obs_dim *
+        pop]`` (the second half of :meth:`forward`)."""
         if self.spikes == "deterministic":
             return kernels.regular_spikes(a, self.timesteps, self.threshold)
         return kernels.bernoulli_spikes(a, self.timesteps)
+
+    def time_weights(self) -> tuple[float, ...]:
+        """The straight-through gradient as weights per step: ``dL/dA = sum_t w_t dL/ds_t``.
+
+        ``"stochastic"``: ``w_t = 1``. ``"deterministic"``: the backward pass of
+        ``v_t = v_{t-1} + A - threshold * s_{t-1}`` with ``ds/dv = 1`` gives
+        ``dL/dv_t = dL/ds_t + (1 - threshold) dL/dv_{t+1}``, so
+        ``w_t = sum_{j=0..t} (1 - threshold)^j``.
+        """
+        if self.spikes == "stochastic":
+            return (1.0,) * self.timesteps
+        leak = 1.0 - self.threshold
+        return tuple(sum(leak**j for j in range(t + 1)) for t in range(self.timesteps))
 
     def extra_repr(self) -> str:
         return (

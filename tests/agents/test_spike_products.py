@@ -1,0 +1,187 @@
+"""The spike products of the fp32 mode equal the dense ones within float32 rounding.
+
+:func:`snn_bench.agents.kernels.spike_linear` adds up the weight columns of the inputs that
+spiked instead of multiplying by every zero, and computes the weight gradient the same way;
+:func:`snn_bench.agents.kernels.time_weighted_input` gives PopSAN's encoder its gradient from
+one product over the batch instead of one over all ``T`` steps. Both reorder float32 sums, so
+they are compared with the dense path:
+
+* on weights of a coarse binary grid (multiples of 1/8), where every sum is exact in any
+  order, outputs are ``torch.equal`` and gradients equal within a few float32 ulps;
+* on random weights, each current within the standard bound of a reordered sum,
+  ``(n + 1) * 2^-24 * (|b| + sum |W|)`` over the ``n`` spikes of its row;
+* everything else (real-valued or dense input, float64, a hooked encoder) takes the dense
+  path bit for bit.
+"""
+
+from __future__ import annotations
+
+import copy
+
+import pytest
+import torch
+from snn_bench.agents import PopSanActor, kernels
+from snn_bench.agents.popsan import SpikeInputForward
+from torch import nn
+
+EPS = 2.0**-24
+
+
+def _grid(module: nn.Module, generator: torch.Generator) -> None:
+    with torch.no_grad():
+        for p in module.parameters():
+            p.copy_(torch.randint(-8, 9, p.shape, generator=generator) / 8)
+
+
+def _spikes(rows: int, cols: int, density: float, seed: int = 0) -> torch.Tensor:
+    generator = torch.Generator().manual_seed(seed)
+    return (torch.rand(rows, cols, generator=generator) < density).float()
+
+
+def _dense_twin(actor: PopSanActor) -> PopSanActor:
+    """``actor`` with plain ``nn.Linear`` layers and the encoder trained through its own
+    backward pass: the dense path."""
+    twin = copy.deepcopy(actor)
+    for layer in twin.layers:
+        del layer.forward
+    twin.encoder.register_forward_hook(lambda m, i, o: None)  # a hook: no time weights
+    return twin
+
+
+def _run(actor: PopSanActor, obs: torch.Tensor, upstream: torch.Tensor):
+    actor.zero_grad(set_to_none=True)
+    out = actor.pre_tanh(obs)
+    (out * upstream).sum().backward()
+    return out.detach(), {name: p.grad.clone() for name, p in actor.named_parameters()}
+
+
+@pytest.mark.parametrize("density", [0.02, 0.11, 0.3])
+def test_spike_linear_equals_dense_on_a_grid(density: float) -> None:
+    generator = torch.Generator().manual_seed(1)
+    layer = nn.Linear(300, 64)
+    _grid(layer, generator)
+    x = _spikes(90, 300, density).requires_grad_()
+    g = torch.randint(-8, 9, (90, 64), generator=generator) / 8
+    got = kernels.spike_linear(x, layer.weight, layer.bias)
+    want = nn.functional.linear(x, layer.weight, layer.bias)
+    assert torch.equal(got, want)
+    grads = torch.autograd.grad(got, (x, layer.weight, layer.bias), g)
+    wants = torch.autograd.grad(want, (x, layer.weight, layer.bias), g)
+    for a, b in zip(grads, wants, strict=True):
+        assert torch.equal(a, b)
+
+
+def test_spike_linear_within_the_rounding_bound_of_a_reordered_sum() -> None:
+    torch.manual_seed(2)
+    layer = nn.Linear(1120, 256)
+    x = _spikes(640, 1120, 0.11)
+    got = kernels.spike_linear(x, layer.weight, layer.bias).double()
+    exact = nn.functional.linear(x.double(), layer.weight.double(), layer.bias.double())
+    n = x.sum(1, keepdim=True).double()
+    scale = layer.bias.double().abs() + x.double() @ layer.weight.double().abs().t()
+    assert bool(((got - exact).abs() <= (n + 1) * EPS * scale).all())
+    g = torch.randn(640, 256)
+    weight = layer.weight.detach().requires_grad_()
+    (gw,) = torch.autograd.grad(kernels.spike_linear(x, weight, layer.bias), weight, g)
+    exact_gw = g.double().t() @ x.double()
+    count = x.sum(0).double()
+    bound = (count + 1) * EPS * (g.double().abs().t() @ x.double())
+    assert bool(((gw.double() - exact_gw).abs() <= bound).all())
+
+
+@pytest.mark.parametrize(
+    "x",
+    [
+        torch.rand(20, 30),  # real values
+        _spikes(20, 30, 0.7),  # dense spikes
+        _spikes(20, 30, 0.1).double(),  # float64
+        torch.zeros(0, 30),  # empty
+        _spikes(kernels.SPIKE_MIN_ROWS - 1, 30, 0.1),  # few rows
+    ],
+    ids=["real", "dense", "float64", "empty", "few-rows"],
+)
+def test_spike_linear_is_linear_elsewhere(x: torch.Tensor) -> None:
+    layer = nn.Linear(30, 8).to(x.dtype)
+    assert torch.equal(kernels.spike_linear(x, layer.weight, layer.bias), layer(x))
+
+
+def test_a_layer_follows_its_weight_through_data_updates() -> None:
+    """SB3's target networks are updated through ``.data`` (no version bump): nothing about
+    the weight may be kept between calls."""
+    torch.manual_seed(3)
+    layer = nn.Linear(50, 20)
+    forward = SpikeInputForward(layer)
+    x = _spikes(80, 50, 0.2)
+    for _ in range(2):
+        want = nn.functional.linear(x, layer.weight, layer.bias)
+        torch.testing.assert_close(forward(x), want, rtol=0, atol=1e-5)
+        layer.weight.data.mul_(0.5)
+
+
+@pytest.mark.parametrize("spikes", ["deterministic", "stochastic"])
+def test_time_weights_are_the_encoders_straight_through_gradient(spikes: str) -> None:
+    torch.manual_seed(4)
+    actor = PopSanActor(6, 2, encoder=spikes)
+    a = torch.rand(7, 60, dtype=torch.float64, requires_grad=True)
+    g = torch.randn(actor.timesteps, 7, 60, dtype=torch.float64)
+    torch.manual_seed(5)
+    (want,) = torch.autograd.grad(actor.encoder.spike_trains(a), a, g)
+    weights = actor.encoder.time_weights()
+    got = sum(w * g[t] for t, w in enumerate(weights))
+    torch.testing.assert_close(got, want, rtol=1e-12, atol=1e-12)
+
+
+@pytest.mark.parametrize("batch", [1, 32])
+def test_popsan_actor_equals_the_dense_path_on_a_grid(batch: int) -> None:
+    generator = torch.Generator().manual_seed(6)
+    actor = PopSanActor(12, 3, hidden=(64, 48))
+    for part in (*actor.layers, actor.decoder):
+        _grid(part, generator)
+    twin = _dense_twin(actor)
+    obs = 1.5 * torch.randn(batch, 12, generator=generator)
+    upstream = torch.randint(-4, 5, (batch, 3), generator=generator) * actor.timesteps / 4
+    out, grads = _run(actor, obs, upstream)
+    want, wants = _run(twin, obs, upstream)
+    assert torch.equal(out, want)
+    for name, grad in grads.items():
+        torch.testing.assert_close(grad, wants[name], rtol=1e-5, atol=1e-6, msg=name)
+    assert all(isinstance(layer.__dict__["forward"], SpikeInputForward) for layer in actor.layers)
+
+
+def test_popsan_actor_close_to_the_dense_path_on_random_weights() -> None:
+    """The hexapod's actor: currents differ by rounding only, so a spike differs only where a
+    membrane potential sits at the threshold; with none flipped, everything is close."""
+    torch.manual_seed(7)
+    actor = PopSanActor(112, 18)
+    twin = _dense_twin(actor)
+    obs = torch.randn(64, 112).clamp(-3, 3)
+    spikes: dict[str, list[torch.Tensor]] = {"sparse": [], "dense": []}
+    for name, net in (("sparse", actor), ("dense", twin)):
+        hooks = [
+            n.register_forward_hook(lambda m, i, o, seen=spikes[name]: seen.append(o))
+            for n in net.neurons
+        ]
+        with torch.no_grad():
+            net(obs)
+        for h in hooks:
+            h.remove()
+    flipped = sum(int((a != b).sum()) for a, b in zip(*spikes.values(), strict=True))
+    total = sum(s.numel() for s in spikes["dense"])
+    assert flipped <= 1e-4 * total, (flipped, total)
+    if flipped == 0:
+        upstream = torch.randn(64, 18)
+        out, grads = _run(actor, obs, upstream)
+        want, wants = _run(twin, obs, upstream)
+        torch.testing.assert_close(out, want, rtol=1e-5, atol=1e-5)
+        for name, grad in grads.items():
+            scale = float(wants[name].abs().max())
+            torch.testing.assert_close(grad, wants[name], rtol=1e-4, atol=1e-5 * scale, msg=name)
+
+
+def test_an_observed_encoder_takes_the_dense_path() -> None:
+    actor = PopSanActor(4, 2, hidden=(16, 8))
+    seen = []
+    actor.encoder.register_forward_hook(lambda m, i, o: seen.append(o))
+    actor(torch.randn(3, 4)).sum().backward()
+    assert len(seen) == 1 and seen[0].shape == (5, 3, 40)
+    assert actor.encoder.mean.grad is not None
