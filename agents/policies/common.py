@@ -8,6 +8,9 @@ the critic's with ``learning_rate``. It is stored as ``lr_scale`` in the optimiz
 groups (so it survives SB3's learning-rate updates and is saved with the optimizer state) and
 applied by step hooks, for any ``optimizer_class``.
 
+Optimiser: off-policy policies default to PyTorch's fused Adam (:data:`FUSED_ADAM`), the
+same update as SB3's default Adam within float32 rounding, several times faster a step.
+
 Input checks. The spiking networks validate what a user feeds them
 (:class:`..common.CheckedNetwork`); inside a policy that check belongs to ``predict``, not to
 every training forward pass. The policies mark the networks they build with
@@ -24,7 +27,7 @@ from typing import Any, ClassVar
 
 import torch
 from gymnasium import spaces
-from stable_baselines3.common.policies import BaseModel, BasePolicy
+from stable_baselines3.common.policies import ActorCriticPolicy, BaseModel, BasePolicy
 from stable_baselines3.common.type_aliases import PyTorchObs, Schedule
 from torch import nn
 
@@ -94,10 +97,19 @@ def make_optimizer(
     return optimizer
 
 
+FUSED_ADAM: dict[str, Any] = {"fused": True}
+"""The off-policy policies' default ``optimizer_kwargs`` (with SB3's default Adam): PyTorch's
+fused Adam, one kernel over all parameters instead of a dozen small ops per parameter (on a
+2-core AMD EPYC: 0.47 ms instead of 2.95 ms a step for PopSAN SAC's actor, 0.15 instead of
+0.51 ms for the MLP's). The same update up to float32 rounding (tested)."""
+
+
 class ActorLrScale:
     """Policy mixin: ``net_arch`` defaults to :attr:`DEFAULT_NET_ARCH` and ``actor_lr_scale``
     (validated, saved with the policy) is set before SB3's ``__init__`` builds the
-    optimizers in ``_build``."""
+    optimizers in ``_build``. Off-policy (TD3/DDPG/SAC) policies left with SB3's Adam and no
+    ``optimizer_kwargs`` get :data:`FUSED_ADAM`; on-policy ones keep SB3's (its Adam
+    ``eps``)."""
 
     DEFAULT_NET_ARCH: ClassVar[list[int] | dict[str, list[int]]] = PAPER_NET_ARCH
 
@@ -114,6 +126,12 @@ class ActorLrScale:
         self.actor_lr_scale = _check_scale(actor_lr_scale)
         if net_arch is None:
             net_arch = copy.deepcopy(self.DEFAULT_NET_ARCH)
+        if (
+            kwargs.get("optimizer_kwargs") is None
+            and kwargs.get("optimizer_class", torch.optim.Adam) is torch.optim.Adam
+            and not isinstance(self, ActorCriticPolicy)
+        ):
+            kwargs["optimizer_kwargs"] = dict(FUSED_ADAM)
         super().__init__(observation_space, action_space, lr_schedule, net_arch, **kwargs)
 
     def _get_constructor_parameters(self) -> dict[str, Any]:

@@ -1,0 +1,129 @@
+"""The spiking actors' training tax in fp32 (no bfloat16 units needed), SB3 env-steps/s.
+
+Targets (shared/spec/quality.md, issue 26), each a ratio measured side by side in one process
+on one thread, the registered agents with their published hyperparameters (learning from
+step 100):
+
+* SB3 SAC on ``SnnBench/Hexapod-v0``: ``popsan-sac`` in fp32 >= 0.45 x ``sac``'s env-steps/s
+  (0.24 x before the spike products, on a 2-core AMD EPYC with AVX2 only);
+* SB3 TD3 on ``SnnBench/HalfCheetah-v0``: ``popsan-td3`` in fp32 >= 0.65 x ``td3``'s (0.54 x
+  on an Intel Xeon in fp32).
+
+``popsan-sac`` trains SB3's whole MLP actor as its log-std head and PopSAN besides; each
+gradient step runs PopSAN forward twice (the actor loss and the next action of the target) and
+backward once. ``extra_info`` records the env-steps/s, the ratio and ``actor_ms``: PopSAN's
+part of one step measured alone (forward + backward at the batch size, plus a forward
+without a graph), against ``dnn_step_ms``, the DNN agent's whole step: the ratio cannot exceed
+``dnn_step_ms / (dnn_step_ms + actor_ms)``. Each ratio is the best of interleaved blocks,
+printed, and asserted only when benchmarks run (``pytest tests/benchmarks/test_training_tax.py
+--benchmark-only``); with ``--benchmark-disable`` each runs once as a smoke test.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from collections.abc import Callable
+
+import pytest
+import snn_bench.envs  # noqa: F401  (registers the SnnBench envs)
+import torch
+from snn_bench.agents.registry import agent_spec
+
+KNOWN_MISS = functools.partial(
+    pytest.mark.xfail, "not config.getoption('benchmark_disable')", strict=True
+)
+"""A known-missed target (``KNOWN_MISS(reason=...)``): expected to fail when benchmarks run."""
+
+pytestmark = pytest.mark.usefixtures("one_thread")
+
+
+def _best_seconds(blocks: int, *fns: Callable[[], object]) -> list[float]:
+    """Seconds per call of each of ``fns``: the fastest of ``blocks`` rounds, the functions
+    taking turns within each round so that load from other processes hits all alike."""
+    best = [float("inf")] * len(fns)
+    for _ in range(blocks):
+        for i, fn in enumerate(fns):
+            start = time.perf_counter()
+            fn()
+            best[i] = min(best[i], time.perf_counter() - start)
+    return best
+
+
+class _Training:
+    """A registered agent's SB3 model, trained past its random warm-up; :meth:`block` trains
+    ``steps`` more env steps."""
+
+    def __init__(self, agent: str, env_id: str, steps: int) -> None:
+        self.steps = steps
+        self.model = agent_spec(agent).make_model(env_id, seed=0, learning_starts=100)
+        self.model.learn(100 + steps)
+
+    def block(self) -> None:
+        self.model.learn(self.steps, reset_num_timesteps=False)
+
+    def actor_step(self) -> Callable[[], None]:
+        """PopSAN's work in one gradient step: forward + backward at the batch size and one
+        forward without a graph."""
+        net = self.model.actor.mu
+        obs = torch.as_tensor(self.model.replay_buffer.sample(self.model.batch_size).observations)
+
+        def run() -> None:
+            net.zero_grad(set_to_none=True)
+            net(obs).sum().backward()
+            with torch.no_grad():
+                net(obs)
+
+        return run
+
+    def gradient_step(self) -> None:
+        self.model.train(gradient_steps=1, batch_size=self.model.batch_size)
+
+
+CASES = {
+    "sac-hexapod": ("sac", "popsan-sac", "SnnBench/Hexapod-v0", 50, 0.45),
+    "td3-halfcheetah": ("td3", "popsan-td3", "SnnBench/HalfCheetah-v0", 100, 0.65),
+}
+"""Per case: the DNN agent, the spiking agent, the env, env steps per timed block when
+benchmarking (a tenth in the smoke run) and the target ratio."""
+
+
+@pytest.fixture(scope="module", params=sorted(CASES))
+def training(request) -> tuple[str, dict[str, _Training]]:
+    dnn, spiking, env, steps, _ = CASES[request.param]
+    if request.config.getoption("benchmark_disable"):
+        steps //= 10
+    return request.param, {
+        "dnn": _Training(dnn, env, steps),
+        "spiking": _Training(spiking, env, steps),
+    }
+
+
+@pytest.mark.benchmark(group="training-tax-fp32")
+def test_training_popsan_fp32(benchmark, training):
+    """SB3 training in fp32, the spiking agent against its DNN baseline, env-steps/s:
+    ``popsan-sac`` on the hexapod >= 0.45 x ``sac``, ``popsan-td3`` on HalfCheetah >= 0.65 x
+    ``td3``."""
+    case, runs = training
+    target = CASES[case][-1]
+    benchmark.pedantic(runs["spiking"].block, rounds=1)
+    blocks = 1 if benchmark.disabled else 6
+    steps = runs["dnn"].steps
+    dnn, spk = _best_seconds(blocks, runs["dnn"].block, runs["spiking"].block)
+    dnn_step, actor = _best_seconds(
+        blocks * 5, runs["dnn"].gradient_step, runs["spiking"].actor_step()
+    )
+    ratio = dnn / spk
+    values = {
+        "dnn_steps_per_s": steps / dnn,
+        "spiking_steps_per_s": steps / spk,
+        "ratio": ratio,
+        "dnn_step_ms": dnn_step * 1e3,
+        "actor_ms": actor * 1e3,
+        "actor_bound": dnn_step / (dnn_step + actor),
+        "target_ratio": target,
+    }
+    benchmark.extra_info.update(values)
+    print(f"\n{case}: " + ", ".join(f"{k}={v:.3g}" for k, v in values.items()))
+    if not benchmark.disabled:
+        assert ratio >= target, f"{case}: {ratio:.2f} x the DNN's env-steps/s (target {target})"
