@@ -35,7 +35,11 @@ Hopper-v0          td3         return 177.6                    return 21.8
 On the authors' hexapod (AMD EPYC, AVX2 only, 2026-12-20, seed 0): ``sac`` after 20k steps
 walked in 10 of 10 evaluation episodes, 4.7-6.4 m each (its evaluations at 10k and 15k steps:
 0.0 m and 2.6-8.1 m), in 379 s of wall time on the loaded 2-core machine. The PPO figures are
-in the test's printed output (``-s``) and the hexapod issue's note.
+for the same machine and seed, per 200-step episode (4 envs, ``HEXAPOD_RUN``; the random
+policy about 0.0 m): ``ppo`` 0.26 / 0.68 / 0.74 / 0.77 m after 25k / 50k / 75k / 100k steps,
+``popsan-ppo`` 0.48 / 0.82 m after 25k / 50k; hence ``HEXAPOD_STEPS`` = 50k (on the old,
+torque-driven robot the test took 100k). Under the same load 50k steps took 171 s (``ppo``)
+and 354 s (``popsan-ppo``).
 
 One seed is not a result that holds across machines: torch's float32 kernels round differently
 on another CPU, and a 15k-step TD3 run diverges from there. On an AMD EPYC (2026-12-19) the
@@ -75,7 +79,7 @@ HEXAPOD_SAC_SEEDS = (0, 1)
 HEXAPOD_EVAL = 10
 HEXAPOD_WALKED = 8
 HEXAPOD_EPISODE_STEPS = 200
-HEXAPOD_STEPS = 100_000
+HEXAPOD_STEPS = 50_000
 HEXAPOD_MARGIN_M = 0.25
 HEXAPOD_RUN = {
     "n_steps": 512,
@@ -142,7 +146,7 @@ def test_hopper_beats_a_random_policy(name):
     assert max(scores.values()) >= bar, (scores, baseline)
 
 
-@pytest.mark.timeout(600)
+@pytest.mark.timeout(900)
 @pytest.mark.parametrize("name", ["popsan-ppo", "ppo"])
 def test_hexapod_walks_further_than_a_random_policy(name):
     """``popsan-ppo`` and its baseline ``ppo`` on ``SnnBench/Hexapod-v0``: forward distance
