@@ -4,7 +4,9 @@ description: >-
   finish in minutes on a 2-core laptop CPU (python -m snn_bench.run). Off-policy agents start
   learning after 1,000 random steps instead of their papers' 10,000, and PPO collects smaller
   rollouts (4 envs x 500 steps, 10 epochs), so that something is learnt in these few steps; the
-  other suites keep the papers' hyperparameters.
+  navigation agents replay batches of 64 instead of their paper's 256 (a quarter of the 3 x 512
+  critic's work per step, the default run's longest cells; both still reach every stage-1 goal);
+  the other suites keep the papers' hyperparameters.
 budget: short
 seeds: [0]
 steps:
@@ -15,7 +17,9 @@ steps:
     "SnnBench/Hexapod-v0": 20000
 cells:
   - env: SnnBench/MaplessNav-Stage1-v0
-    agents: [sddpg, ddpg-nav]
+    agents:
+      - {agent: sddpg, overrides: {batch_size: 64}}
+      - {agent: ddpg-nav, overrides: {batch_size: 64}}
     eval_episodes: 10
   - env: SnnBench/ArmReachDense-v0
     agents:
