@@ -834,8 +834,9 @@ def spike_linear(x: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor | Non
     input (another dtype or device, real values, denser spikes, few rows) gets
     :func:`torch.nn.functional.linear`, bit for bit.
     """
-    native = x.device.type == "cpu" and x.dtype == weight.dtype == torch.float32 and x.dim() == 2
-    if not native or x.shape[0] < SPIKE_MIN_ROWS or not x.shape[1]:
+    if x.dim() != 2 or x.shape[0] < SPIKE_MIN_ROWS or not x.shape[1]:
+        return torch.nn.functional.linear(x, weight, bias)
+    if not (x.device.type == "cpu" and x.dtype == weight.dtype == torch.float32):
         return torch.nn.functional.linear(x, weight, bias)
     x = x.contiguous()
     ptr = np.empty(x.shape[0] + 1, np.int32)

@@ -38,6 +38,7 @@ from itertools import pairwise
 
 import torch
 from torch import nn
+from torch.nn.modules.module import _global_forward_hooks, _global_forward_pre_hooks
 
 from . import kernels
 from .common import CheckedNetwork, check_sizes, run_layers
@@ -149,7 +150,8 @@ class PopSanActor(CheckedNetwork):
     def _encoder_gradient_by_time_weights(self, obs: torch.Tensor) -> bool:
         """Whether this call trains the encoder through :func:`.kernels.time_weighted_input`
         (module docstring): a graph is being recorded, in float32 on the CPU, with layer 1 in
-        fp32 and nothing observing the encoder module (no hook, no instance ``forward``)."""
+        fp32 and nothing observing the encoder module (no hook of its own or global, no
+        instance ``forward``)."""
         enc, first = self.encoder, self.layers[0]
         return (
             torch.is_grad_enabled()
@@ -159,6 +161,7 @@ class PopSanActor(CheckedNetwork):
             and layer_precision(first) == "fp32"
             and "forward" not in enc.__dict__
             and not (enc._forward_hooks or enc._forward_pre_hooks)
+            and not (_global_forward_hooks or _global_forward_pre_hooks)
         )
 
     def _set_layer_precision(self, precision: str) -> None:

@@ -185,3 +185,16 @@ def test_an_observed_encoder_takes_the_dense_path() -> None:
     actor(torch.randn(3, 4)).sum().backward()
     assert len(seen) == 1 and seen[0].shape == (5, 3, 40)
     assert actor.encoder.mean.grad is not None
+
+
+def test_a_global_hook_sees_the_encoder() -> None:
+    actor = PopSanActor(4, 2, hidden=(16, 8))
+    seen = []
+    handle = nn.modules.module.register_module_forward_hook(
+        lambda m, i, o: seen.append(m) if m is actor.encoder else None
+    )
+    try:
+        actor(torch.randn(3, 4)).sum().backward()
+    finally:
+        handle.remove()
+    assert seen == [actor.encoder]

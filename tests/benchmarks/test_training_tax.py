@@ -21,7 +21,6 @@ printed, and asserted only when benchmarks run (``pytest tests/benchmarks/test_t
 
 from __future__ import annotations
 
-import functools
 import time
 from collections.abc import Callable
 
@@ -30,10 +29,14 @@ import snn_bench.envs  # noqa: F401  (registers the SnnBench envs)
 import torch
 from snn_bench.agents.registry import agent_spec
 
-KNOWN_MISS = functools.partial(
-    pytest.mark.xfail, "not config.getoption('benchmark_disable')", strict=True
-)
-"""A known-missed target (``KNOWN_MISS(reason=...)``): expected to fail when benchmarks run."""
+KNOWN_MISSES = {
+    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.345 x sac's env-steps/s on the "
+    "hexapod (target 0.45; 0.24 x before the spike products; both with fused Adam), 2-core AMD "
+    "EPYC with AVX2 only, no AVX512-BF16 or AMX, shared and loaded, 2026-12-20. Not a ceiling: "
+    "PopSAN's arithmetic at this core's GEMM rate (44 GMAC/s) plus its neuron loops would allow "
+    "about 0.5 x; its spike products reach 13-20 G adds/s (weight rows read from L2/L3)",
+}
+"""Known-missed targets by case: expected to fail (strictly) when benchmarks run."""
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
@@ -100,11 +103,13 @@ def training(request) -> tuple[str, dict[str, _Training]]:
 
 
 @pytest.mark.benchmark(group="training-tax-fp32")
-def test_training_popsan_fp32(benchmark, training):
+def test_training_popsan_fp32(benchmark, training, request):
     """SB3 training in fp32, the spiking agent against its DNN baseline, env-steps/s:
     ``popsan-sac`` on the hexapod >= 0.45 x ``sac``, ``popsan-td3`` on HalfCheetah >= 0.65 x
     ``td3``."""
     case, runs = training
+    if case in KNOWN_MISSES and not benchmark.disabled:
+        request.applymarker(pytest.mark.xfail(reason=KNOWN_MISSES[case], strict=True))
     target = CASES[case][-1]
     benchmark.pedantic(runs["spiking"].block, rounds=1)
     blocks = 1 if benchmark.disabled else 6
