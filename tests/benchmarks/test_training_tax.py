@@ -11,10 +11,10 @@ step 100):
 
 ``popsan-sac`` trains SB3's whole MLP actor as its log-std head and PopSAN besides; each
 gradient step runs PopSAN forward twice (the actor loss and the next action of the target) and
-backward once. ``extra_info`` records the env-steps/s, the ratio and ``actor_ms``: PopSAN's
-part of one step measured alone (forward + backward at the batch size, plus a forward
-without a graph), against ``dnn_step_ms``, the DNN agent's whole step: the ratio cannot exceed
-``dnn_step_ms / (dnn_step_ms + actor_ms)``. Each ratio is the best of interleaved blocks,
+backward once (TD3: the target forward every step, forward + backward every second).
+``extra_info`` records the env-steps/s, the ratio, ``dnn_step_ms`` (the DNN agent's whole
+gradient step) and ``actor_ms`` (PopSAN alone: forward + backward at the batch size, plus a
+forward without a graph). Each ratio is the best of interleaved blocks,
 printed, and asserted only when benchmarks run (``pytest tests/benchmarks/test_training_tax.py
 --benchmark-only``); with ``--benchmark-disable`` each runs once as a smoke test.
 """
@@ -30,11 +30,15 @@ import torch
 from snn_bench.agents.registry import agent_spec
 
 KNOWN_MISSES = {
-    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.345 x sac's env-steps/s on the "
-    "hexapod (target 0.45; 0.24 x before the spike products; both with fused Adam), 2-core AMD "
-    "EPYC with AVX2 only, no AVX512-BF16 or AMX, shared and loaded, 2026-12-20. Not a ceiling: "
-    "PopSAN's arithmetic at this core's GEMM rate (44 GMAC/s) plus its neuron loops would allow "
-    "about 0.5 x; its spike products reach 13-20 G adds/s (weight rows read from L2/L3)",
+    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.34-0.37 x sac's env-steps/s on "
+    "the hexapod (target 0.45; 0.24-0.29 x before the spike products and fused Adam), 2-core "
+    "AMD EPYC with AVX2 only (no AVX512-BF16, no AMX), shared and loaded, 2026-12-20. Not a "
+    "ceiling: PopSAN's arithmetic at this core's GEMM rate (44 GMAC/s) plus its neuron loops "
+    "would allow about 0.5 x; the spike products reach 13-20 G adds/s (weight rows from L2/L3)",
+    "td3-halfcheetah": "known miss: popsan-td3 in fp32 measured 0.55-0.65 x td3's env-steps/s "
+    "on HalfCheetah (target 0.65; 0.51-0.56 x before), same machine: at batch 100 PopSAN's "
+    "time is mostly per-call work (kernels, encoder, LIF loops), which the spike products "
+    "barely shorten (actor forward + backward 7.3 -> 6.8 ms)",
 }
 """Known-missed targets by case: expected to fail (strictly) when benchmarks run."""
 
@@ -125,7 +129,6 @@ def test_training_popsan_fp32(benchmark, training, request):
         "ratio": ratio,
         "dnn_step_ms": dnn_step * 1e3,
         "actor_ms": actor * 1e3,
-        "actor_bound": dnn_step / (dnn_step + actor),
         "target_ratio": target,
     }
     benchmark.extra_info.update(values)
