@@ -6,7 +6,10 @@
 - scaling: 4 equal cells with 2 workers <= 0.6 x the wall time of 1 worker;
 - resume: a cell killed right after a checkpoint and resumed <= 1.05 x an uninterrupted one;
 - the default run (``python -m snn_bench.run``, the quick suite at its default budget)
-  <= 10 minutes.
+  <= 10 minutes. Measured: 7.10 minutes on the Intel Xeon with AMX (2026-12-15); 16.4 minutes
+  (982 s) on the AMD EPYC with AVX2 only (no AVX512-BF16, no AMX) before the quick suite's
+  navigation agents replayed batches of 64, 7.3 minutes (437 s) after (2026-12-20, other
+  processes paused).
 
 With ``--benchmark-disable`` (CI) each runs once at a small size as a smoke test and the
 targets are not asserted (times that short say nothing); the default-run benchmark then runs
