@@ -97,31 +97,28 @@ class _SideBySide:
 
     def twin_ratio(self, blocks: int) -> float:
         """Best-of-``blocks`` :meth:`twin_steps` over best-of-``blocks`` raw steps."""
-        best_twin = best_raw = float("inf")
-        for _ in range(blocks):
-            self.reset_env()
-            start = time.perf_counter()
-            self.twin_steps()
-            best_twin = min(best_twin, time.perf_counter() - start)
-            self.reset_raw()
-            start = time.perf_counter()
-            self.raw_steps()
-            best_raw = min(best_raw, time.perf_counter() - start)
+        best_twin, best_raw = self._interleaved(self.twin_steps, blocks)
         return best_twin / best_raw
 
     def ratio(self, blocks: int) -> tuple[float, float, float]:
         """``(env_us, raw_us, env / raw)`` per step, best of ``blocks`` interleaved blocks."""
-        best_env = best_raw = float("inf")
+        best_env, best_raw = self._interleaved(self.env_steps, blocks)
+        return best_env / STEPS * 1e6, best_raw / STEPS * 1e6, best_env / best_raw
+
+    def _interleaved(self, steps, blocks: int) -> tuple[float, float]:
+        """The best seconds of ``steps`` (from the env's reset) and of the raw steps, over
+        ``blocks`` interleaved blocks of each."""
+        best_side = best_raw = float("inf")
         for _ in range(blocks):
             self.reset_env()
             start = time.perf_counter()
-            self.env_steps()
-            best_env = min(best_env, time.perf_counter() - start)
+            steps()
+            best_side = min(best_side, time.perf_counter() - start)
             self.reset_raw()
             start = time.perf_counter()
             self.raw_steps()
             best_raw = min(best_raw, time.perf_counter() - start)
-        return best_env / STEPS * 1e6, best_raw / STEPS * 1e6, best_env / best_raw
+        return best_side, best_raw
 
 
 @pytest.fixture(scope="module")
