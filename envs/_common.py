@@ -41,6 +41,24 @@ def validate_action(env_name: str, action, space: spaces.Box) -> tuple[np.ndarra
         ValueError: the action is not an array of real numbers (e.g. text, even numeric text,
             bool, complex or objects), has the wrong shape, or holds NaN/inf.
     """
+    arr = action_array(env_name, action, space)
+    # maximum/minimum propagate NaN, so an in-range finite action is the only one that comes
+    # out unchanged: the isfinite scan runs only for actions that were clipped or are NaN.
+    clipped = np.minimum(np.maximum(arr, space.low), space.high)
+    n_clipped = int(np.count_nonzero(clipped != arr))
+    if n_clipped and not np.all(np.isfinite(arr)):
+        raise non_finite_action_error(env_name, arr)
+    return clipped.astype(space.dtype, copy=False), n_clipped
+
+
+def action_array(env_name: str, action, space: spaces.Box) -> np.ndarray:
+    """The first half of :func:`validate_action`: ``action`` as an array of real numbers of
+    the Box's shape (of ``space.dtype`` if it had it, else float64), not yet checked for NaN/inf
+    or clipped.
+
+    Raises:
+        ValueError: as :func:`validate_action`, but for NaN/inf.
+    """
     try:
         arr = np.asarray(action)
     except (TypeError, ValueError) as exc:
@@ -56,14 +74,13 @@ def validate_action(env_name: str, action, space: spaces.Box) -> tuple[np.ndarra
         arr = arr.astype(np.float64)
     if arr.shape != space.shape:
         raise ValueError(f"{env_name}: action has shape {arr.shape}, expected {space.shape}")
-    # maximum/minimum propagate NaN, so an in-range finite action is the only one that comes
-    # out unchanged: the isfinite scan runs only for actions that were clipped or are NaN.
-    clipped = np.minimum(np.maximum(arr, space.low), space.high)
-    n_clipped = int(np.count_nonzero(clipped != arr))
-    if n_clipped and not np.all(np.isfinite(arr)):
-        bad = np.flatnonzero(~np.isfinite(arr)).tolist()
-        raise ValueError(f"{env_name}: action holds non-finite values (NaN or inf) at {bad}")
-    return clipped.astype(space.dtype, copy=False), n_clipped
+    return arr
+
+
+def non_finite_action_error(env_name: str, action: np.ndarray) -> ValueError:
+    """The ``ValueError`` for an ``action`` array that holds NaN or inf, naming where."""
+    bad = np.flatnonzero(~np.isfinite(action)).tolist()
+    return ValueError(f"{env_name}: action holds non-finite values (NaN or inf) at {bad}")
 
 
 def env_name(env) -> str:

@@ -167,7 +167,8 @@ from dm_control.rl import control
 from dm_control.suite import common, quadruped
 from gymnasium import spaces
 
-from ._common import env_name, validate_action
+from . import _walking_kernels as kernels
+from ._common import action_array, env_name, non_finite_action_error
 from .walking import (
     WALKED_MIN_DISTANCE_M,
     WalkerEnv,
@@ -332,7 +333,8 @@ class HexapodReadout(WalkerReadout):
     the paper's CoT energy, blow-up.
 
     The one definition :class:`HexapodTask` (dm_control) and :class:`HexapodEnv` (Gymnasium)
-    both use, built once per ``MjData`` from views into it and preallocated buffers.
+    both use, built once per ``MjData`` from views into it: an observation plan and the index
+    arrays of the compiled reads (:mod:`._walking_kernels`).
 
     Args:
         model: the hexapod's ``mujoco.MjModel`` (:func:`model_xml`).
@@ -347,55 +349,80 @@ class HexapodReadout(WalkerReadout):
         names = tuple(model.joint(int(j)).name for j in hinge_ids)
         if names != HINGES:
             raise ValueError(f"{_OWNER}: hinges {names}, expected {HINGES}")
-        self._dofs = [int(model.jnt_dofadr[j]) for j in hinge_ids]
+        dofs = [int(model.jnt_dofadr[j]) for j in hinge_ids]
         self._bind_torso(model, data)
         toe_names = [f"force_toe_{leg}" for leg in LEGS]
         toe_names += [f"torque_toe_{leg}" for leg in TOE_TORQUE_ORDER]
-        self._toe_sensors = data.sensordata[span(sensor_addresses(model, toe_names), _OWNER)]
-        self._toes = np.empty(self._toe_sensors.size)
         self._velocimeter = data.sensordata[span(sensor_addresses(model, ["velocimeter"]), _OWNER)]
-        self._parts = (
-            data.qpos[span([int(model.jnt_qposadr[j]) for j in hinge_ids], _OWNER)],
-            data.qvel[span(self._dofs, _OWNER)],
-            data.act,
-            self._velocimeter,
-            self._upright,
-            data.sensordata[span(sensor_addresses(model, ["imu_accel", "imu_gyro"]), _OWNER)],
-            self._toes,
+        sensors = kernels.SENSORDATA
+        parts = (
+            (kernels.QPOS, span([int(model.jnt_qposadr[j]) for j in hinge_ids], _OWNER), 0),
+            (kernels.QVEL, span(dofs, _OWNER), 0),
+            (kernels.ACT, slice(0, model.na), 0),
+            (sensors, span(sensor_addresses(model, ["velocimeter"]), _OWNER), 0),
+            (kernels.XMAT, slice(8, 9), 0),
+            (sensors, span(sensor_addresses(model, ["imu_accel", "imu_gyro"]), _OWNER), 0),
+            (sensors, span(sensor_addresses(model, toe_names), _OWNER), 1),
         )
-        sizes = [part.size for part in self._parts]
+        sizes = [part.stop - part.start for _, part, _ in parts]
         layout = (*list(OBSERVATION_PARTS.values())[:6], slice(TOE_FORCES.start, TOE_TORQUES.stop))
         expected = [part.stop - part.start for part in layout]
         if sizes != expected:
             raise ValueError(f"{_OWNER}: observation parts of sizes {sizes}, not {expected}")
-        self._paper_torques = np.array(
-            [
-                sensor_addresses(model, [f"torque_{site}_{leg}"])[component]
-                for leg in LEGS
-                for site, component in PAPER_COT_TORQUES.values()
-            ]
+        self._plan = np.array(
+            [(source, part.start, part.stop - part.start, asinh) for source, part, asinh in parts],
+            dtype=np.int64,
         )
-        self._torque_buffer = np.empty(self._paper_torques.size)
-        self._speed_buffer = np.empty(len(self._dofs))
-        self._dofs_index = np.array(self._dofs)
-        self._sensordata, self._qvel = data.sensordata, data.qvel
+        torques = [
+            sensor_addresses(model, [f"torque_{site}_{leg}"])[component]
+            for leg in LEGS
+            for site, component in PAPER_COT_TORQUES.values()
+        ]
+        self._sources = (data.qpos, data.qvel, data.act, data.sensordata, self._xmat)
+        self.start = np.empty(kernels.POSE_SIZE)
+        """The torso pose before the step, written by :meth:`set_ctrl`."""
+        self._ctrl_args = (data.ctrl, self._xpos, self._xmat, self.start)
+        self.out = np.empty(kernels.N_OUT)
+        """The scalars of the last :meth:`read_step` (indexed by ``_walking_kernels.DISTANCE``
+        ...)."""
+        self._step_args = (
+            self._plan,
+            *self._sources[:4],
+            self._xpos,
+            self._xmat,
+            self._actuator_force,
+            self._actuator_velocity,
+            data.ctrl,
+            self._bad_state_warnings,
+            np.array(torques, dtype=np.int64),
+            np.array(dofs, dtype=np.int64),
+            self.start,
+        )
+
+    def set_ctrl(self, action, low, high, mid, half) -> int:
+        """Write ``data.ctrl = mid + half * clip(action, low, high)`` and the torso pose into
+        :attr:`start`; the number of clipped elements, or -1 (nothing written) for a
+        non-finite action (:func:`._walking_kernels.set_ctrl`)."""
+        return kernels.set_ctrl(action, low, high, mid, half, *self._ctrl_args)
 
     def observation(self) -> np.ndarray:
         """The 112 observation values (float32, a new array), as the module docstring lists."""
-        np.arcsinh(self._toe_sensors, out=self._toes)
-        return np.concatenate(self._parts, axis=None, dtype=np.float32)
+        obs = np.empty(OBS_SIZE, dtype=np.float32)
+        kernels.fill_observation(self._plan, *self._sources, obs)
+        return obs
+
+    def read_step(self) -> tuple[np.ndarray, bool]:
+        """``(observation, blew_up)`` after a step's physics; unless it blew up, :attr:`out`
+        holds the step's forward progress from :attr:`start`, uprightness, power (W), the
+        paper's CoT energy over :data:`PAPER_COT_SCALE` (module docstring, Cost of Transport)
+        and ``sum ctrl^2``
+        (:func:`._walking_kernels.read_step`, which also clears the bad-state warnings)."""
+        obs = np.empty(OBS_SIZE, dtype=np.float32)
+        return obs, kernels.read_step(*self._step_args, obs, self.out)
 
     def forward_velocity(self) -> float:
         """The velocimeter's x: the torso's forward velocity in its own frame (m/s)."""
         return float(self._velocimeter[0])
-
-    def paper_cot_energy(self) -> float:
-        """The authors' per-step CoT energy, ``0.001 * sum_j |tau_j| |qdot_j|`` over the 24
-        hinges (module docstring, Cost of Transport)."""
-        torques, speeds = self._torque_buffer, self._speed_buffer
-        np.abs(np.take(self._sensordata, self._paper_torques, out=torques), out=torques)
-        np.abs(np.take(self._qvel, self._dofs_index, out=speeds), out=speeds)
-        return PAPER_COT_SCALE * float(torques.dot(speeds))
 
 
 class HexapodPhysics(WalkerPhysics):
@@ -477,7 +504,8 @@ class HexapodTask(WalkerTask):
         """:meth:`terms` of the step ``physics`` has just made."""
         readout = physics.readout
         turned_over = self.is_fallen(readout.upright())
-        return self.terms(readout.forward_velocity(), turned_over, physics.data.ctrl)
+        ctrl_squared = kernels.squared_sum(physics.data.ctrl)
+        return self.terms(readout.forward_velocity(), turned_over, ctrl_squared)
 
 
 def load_dm_env(random=None, **task_kwargs) -> control.Environment:
@@ -510,6 +538,7 @@ class HexapodEnv(WalkerEnv):
         low, high = self.physics.model.actuator_ctrlrange.T.copy()
         self._ctrl_mid, self._ctrl_half = 0.5 * (high + low), 0.5 * (high - low)
         self.action_space = spaces.Box(-1.0, 1.0, (len(ACTUATORS),), np.float32)
+        self._low, self._high = self.action_space.low, self.action_space.high
         bound = np.full(OBS_SIZE, _FLOAT32_MAX, dtype=np.float32)
         bound[TORSO_UPRIGHT] = 1.0
         self.observation_space = spaces.Box(-bound, bound, dtype=np.float32)
@@ -526,28 +555,28 @@ class HexapodEnv(WalkerEnv):
         return self._readout.observation(), {"total_mass_kg": self._total_mass}
 
     def step(self, action) -> tuple[np.ndarray, float, bool, bool, dict]:
-        action, n_clipped = validate_action(env_name(self), action, self.action_space)
-        model, data, readout, ctrl = self._model, self._data, self._readout, self._ctrl
-        start = readout.pose()
-        np.multiply(self._ctrl_half, action, out=ctrl)
-        ctrl += self._ctrl_mid
+        name = env_name(self)
+        action = action_array(name, action, self.action_space)
+        model, data, readout = self._model, self._data, self._readout
+        n_clipped = readout.set_ctrl(action, self._low, self._high, self._ctrl_mid, self._ctrl_half)
+        if n_clipped < 0:
+            raise non_finite_action_error(name, action)
         mujoco.mj_step2(model, data)
         mujoco.mj_step(model, data, N_SUBSTEPS - 1)
         mujoco.mj_step1(model, data)
-        obs = readout.observation()
-        unstable = readout.blew_up(obs)
+        obs, unstable = readout.read_step()
         if unstable:
             obs = np.nan_to_num(obs, nan=0.0, posinf=0.0, neginf=0.0)
             terminated = False
             distance = velocity = power = paper_energy = 0.0
             terms = dict.fromkeys(REWARD_TERMS, 0.0)
         else:
-            distance = forward_progress(start, readout.pose())
+            out = readout.out
+            distance, power = float(out[kernels.DISTANCE]), float(out[kernels.POWER])
+            paper_energy = PAPER_COT_SCALE * float(out[kernels.PAPER_ENERGY])
             velocity = readout.forward_velocity()
-            terminated = self.task.is_fallen(readout.upright())
-            terms = self.task.terms(velocity, terminated, ctrl)
-            power = readout.power()
-            paper_energy = readout.paper_cot_energy()
+            terminated = self.task.is_fallen(float(out[kernels.UPRIGHT]))
+            terms = self.task.terms(velocity, terminated, float(out[kernels.CTRL_SQUARED]))
         info = {
             "power_w": power,
             "paper_cot_energy": paper_energy,

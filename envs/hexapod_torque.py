@@ -333,7 +333,7 @@ class HexapodTorqueTask(WalkerTask):
         progress = forward_progress(self._start_pose, physics.readout.pose())
         velocity = progress / (physics.timestep() * N_SUBSTEPS)
         fallen = self.is_fallen(physics.readout.upright())
-        return self.terms(velocity, fallen, physics.data.ctrl)
+        return self.terms(velocity, fallen, float(physics.data.ctrl.dot(physics.data.ctrl)))
 
 
 def load_dm_env(random=None, **task_kwargs) -> control.Environment:
@@ -400,7 +400,7 @@ class HexapodTorqueEnv(WalkerEnv):
             distance = forward_progress(start, readout.pose())
             velocity = distance / (self._opt.timestep * N_SUBSTEPS)
             terminated = self.task.is_fallen(readout.upright())
-            terms = self.task.terms(velocity, terminated, ctrl)
+            terms = self.task.terms(velocity, terminated, float(ctrl.dot(ctrl)))
             power = readout.power()
         info = {
             "power_w": power,

@@ -22,6 +22,7 @@ from dm_control.rl import control
 from dm_control.suite import base
 
 from ._common import check_bool, check_choice, check_int, check_number
+from ._walking_kernels import progress
 
 WALKED_MIN_DISTANCE_M = 1.0
 """Forward progress (m) over an episode from which it counts as walking (:func:`walked`).
@@ -32,7 +33,6 @@ per robot in ``tests/envs/test_hexapod.py`` and ``tests/envs/test_hexapod_torque
 """
 BAD_STATE = slice(mujoco.mjtWarning.mjWARN_BADQPOS, mujoco.mjtWarning.mjWARN_BADQACC + 1)
 """MuJoCo's bad position, velocity and acceleration warnings: a physics blow-up."""
-_MIN_HEADING = 1e-6
 
 Pose = tuple[float, float, float, float]
 """``(x, y, hx, hy)``: the torso's horizontal position (m) and its x axis's horizontal part."""
@@ -59,15 +59,7 @@ def forward_progress(start: Pose, end: Pose) -> float:
     spot, the same for a gait facing any direction. A heading shorter than 1e-6 (torso x axis
     vertical) contributes 0.
     """
-    x0, y0, hx0, hy0 = start
-    x1, y1, hx1, hy1 = end
-    dx, dy = x1 - x0, y1 - y0
-    return 0.5 * (_along(dx, dy, hx0, hy0) + _along(dx, dy, hx1, hy1))
-
-
-def _along(dx: float, dy: float, hx: float, hy: float) -> float:
-    norm = math.hypot(hx, hy)
-    return (dx * hx + dy * hy) / norm if norm > _MIN_HEADING else 0.0
+    return float(progress(*start, *end))
 
 
 def torso_pose(xpos: np.ndarray, xmat: np.ndarray) -> Pose:
@@ -307,13 +299,14 @@ class WalkerTask(base.Task):
         """Whether uprightness ``upright`` is below ``upright_threshold``."""
         return upright < self.upright_threshold
 
-    def terms(self, velocity: float, fallen: bool, ctrl: np.ndarray) -> dict[str, float]:
+    def terms(self, velocity: float, fallen: bool, ctrl_squared: float) -> dict[str, float]:
         """The reward's terms ``forward``, ``survive``, ``energy`` from the step's forward
-        velocity (m/s), whether it fell and the control applied; the reward is their sum."""
+        velocity (m/s), whether it fell and ``sum ctrl^2`` of the control applied; the reward
+        is their sum."""
         return {
             "forward": self.forward_reward_weight * velocity,
             "survive": 0.0 if fallen else self.survive_reward,
-            "energy": -self.alpha * float(ctrl.dot(ctrl)),
+            "energy": -self.alpha * ctrl_squared,
         }
 
     def get_reward(self, physics: WalkerPhysics) -> float:

@@ -13,15 +13,13 @@ machine cancels; it is recorded in ``extra_info`` (with Ant-v5's ratio, measured
 for reference) and asserted when benchmarks run (``pytest tests/benchmarks --benchmark-only``).
 The two benchmarks of group ``hexapod-step`` show the two sides in pytest-benchmark's table.
 
-The target is missed, and the gap is ours, not the method's (:data:`KNOWN_MISS`): a twin doing
-only the unavoidable work, dm_control's ``legacy_step`` (``mj_step2``, 3 ``mj_step``,
-``mj_step1``, so that the sensors are current, as the authors' observation needs) and building
-the observation, takes 1.07 x the raw steps; ``env.step`` takes 1.48 x (AMD EPYC, AVX2 only, no
-AMX or AVX512-BF16, 2026-12-20, other work paused: 158 vs 107 us, the twin 115 us). The ~40 us
-left are the step's Python-level reads (action check 2.6 us, the paper's CoT energy 5.3, the
-blow-up check 3.2, power 1.8, observation 2.8, ...), slower on a cold cache after the physics;
-fusing them into one compiled kernel is the way to the target. The twin's ratio is recorded in
-``extra_info`` (``twin_ratio``).
+A twin doing only the unavoidable work, dm_control's ``legacy_step`` (``mj_step2``, 3
+``mj_step``, ``mj_step1``, so that the sensors are current, as the authors' observation needs)
+and building the observation, is recorded beside it (``twin_ratio``). Measured (AMD EPYC, AVX2
+only, no AMX or AVX512-BF16, 2026-12-20, other work paused): ``env.step`` 1.17 x (121.6 vs
+103.7 us, three runs alike; 1.04 x in one ``--benchmark-only`` run), the twin 1.07 x, Ant-v5
+1.60 x. Before the step's reads after the physics were
+compiled into one kernel (``snn_bench.envs._walking_kernels``) it was 1.48 x (158 vs 107 us).
 """
 
 from __future__ import annotations
@@ -36,10 +34,6 @@ import pytest
 import snn_bench  # noqa: F401  (registers the ids)
 
 TARGET_RATIO = 1.25
-KNOWN_MISS = (
-    "env.step 1.48 x its 4 raw mj_step (158 vs 107 us), its unavoidable-work twin 1.07 x "
-    "(AMD EPYC, AVX2 only, 2026-12-20): the gap is the step's Python-level reads"
-)
 STEPS = 100
 BLOCKS = 30
 
@@ -133,7 +127,7 @@ def test_raw_four_mj_steps(benchmark, hexapod):
 
 
 @pytest.mark.benchmark(group="hexapod-step")
-def test_hexapod_env_step(benchmark, hexapod, request):
+def test_hexapod_env_step(benchmark, hexapod):
     """100 x ``env.step`` of ``gym.make("SnnBench/Hexapod-v0")``; target <= 1.25 x the raw."""
     benchmark.pedantic(hexapod.env_steps, setup=hexapod.reset_env, rounds=BLOCKS)
     env_us, raw_us, ratio = hexapod.ratio(2 if benchmark.disabled else BLOCKS)
@@ -142,7 +136,6 @@ def test_hexapod_env_step(benchmark, hexapod, request):
     )
     if benchmark.disabled:
         return
-    request.applymarker(pytest.mark.xfail(reason=KNOWN_MISS, strict=True))
     benchmark.extra_info["ant_v5_ratio"] = _SideBySide("Ant-v5").ratio(BLOCKS)[2]
     benchmark.extra_info["twin_ratio"] = hexapod.twin_ratio(BLOCKS)
     assert ratio <= TARGET_RATIO, (
