@@ -18,8 +18,8 @@ A twin doing only the unavoidable work, dm_control's ``legacy_step`` (``mj_step2
 and building the observation, is recorded beside it (``twin_ratio``). Measured (AMD EPYC, AVX2
 only, no AMX or AVX512-BF16, 2026-12-20, other work paused): ``env.step`` 1.17 x (121.6 vs
 103.7 us, three runs alike; 1.04 x in one ``--benchmark-only`` run), the twin 1.07 x, Ant-v5
-1.60 x. Before the step's reads after the physics were
-compiled into one kernel (``snn_bench.envs._walking_kernels``) it was 1.48 x (158 vs 107 us).
+1.60 x. Before the step's reads after the physics were compiled into one kernel
+(``snn_bench.envs._walking_kernels``) it was 1.48 x (158 vs 107 us).
 """
 
 from __future__ import annotations
