@@ -2,8 +2,9 @@
 
 With no arguments it runs the default suite (``quick``: one spiking agent beside its DNN
 baseline on each env family, minutes on a laptop CPU) at its default budget, into
-``runs/<UTC timestamp>/`` (one folder per cell, see :mod:`snn_bench.runs`), and prints a table
-of the scores (:mod:`snn_bench.results`). It writes nothing else: the checked-in
+``runs/<UTC timestamp>/`` (one folder per cell: :mod:`snn_bench.harness.cell_folder`), and prints
+a table
+of the scores (:mod:`snn_bench.boards.results`). It writes nothing else: the checked-in
 ``leaderboards/<suite>.json`` changes only with ``--publish`` (or ``--leaderboard PATH``).
 
 What runs
@@ -28,15 +29,13 @@ reported), 2 on bad input (one line on stderr naming the bad value, no traceback
 from __future__ import annotations
 
 import argparse
-import shutil
 import signal
 import sys
 import threading
-import time
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import NoReturn
 
-BACKENDS = ("local", "ray")
+from .harness.backends import BACKENDS
 
 
 class _Parser(argparse.ArgumentParser):
@@ -46,10 +45,10 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(prog: str = "python -m snn_bench.run") -> argparse.ArgumentParser:
     """The command line (no heavy imports: ``--help`` is instant)."""
     parser = _Parser(
-        prog="python -m snn_bench.run",
+        prog=prog,
         description=(
             "Train and score spiking and DNN agents on the SnnBench environments. With no "
             "arguments: the default suite ('quick') at its default budget, a table in minutes."
@@ -121,10 +120,11 @@ def list_everything() -> str:
     import gymnasium as gym
 
     import snn_bench
-    from snn_bench.agents import AGENTS
-    from snn_bench.energy import load_profiles
 
-    from . import suites
+    from .agents import AGENTS
+    from .harness import suites
+    from .harness.released import RELEASED_AGENTS, reference_dir
+    from .scoring.energy import load_profiles
 
     lines = ["Environments:"]
     for env_id in sorted(i for i in gym.registry if i.startswith(f"{snn_bench.NAMESPACE}/")):
@@ -134,10 +134,8 @@ def list_everything() -> str:
         spec = AGENTS[name]
         kind = "spiking" if spec.spiking else "DNN"
         lines.append(f"  {name:<18} {spec.algorithm.__name__:<5} {kind:<8} {spec.description}")
-    from .reference import PUBLISHED_AGENTS, reference_dir
-
     lines += ["", f"Published networks (scored, not trained; weights from {reference_dir()}):"]
-    for name, agent in PUBLISHED_AGENTS.items():
+    for name, agent in RELEASED_AGENTS.items():
         kind = "spiking" if agent.spiking else "DNN"
         lines.append(f"  {name:<20} {agent.algorithm:<5} {kind:<8} {agent.description}")
     lines += ["", "Suites (--suite; snn_bench/data/suites/):"]
@@ -158,10 +156,13 @@ def list_everything() -> str:
 
 def _plan(args: argparse.Namespace) -> tuple[str, str, list]:
     """(suite name, budget name, cells) of the command line."""
-    from . import suites
+    from .harness import suites
 
     if args.steps is not None and args.steps <= 0:
         raise suites.ConfigError(f"--steps must be a positive number of steps, got {args.steps}")
+    negative = [s for s in args.seeds or () if s < 0]
+    if negative:
+        raise suites.ConfigError(f"--seeds must be non-negative integers, got {negative[0]}")
     chosen = [name for name in ("suite", "config", "env") if getattr(args, name)]
     if len(chosen) > 1:
         raise suites.ConfigError(f"choose one of --suite, --config, --env (got {chosen})")
@@ -204,7 +205,7 @@ def _only(cells: list, patterns: list[str]) -> list:
     """
     from fnmatch import fnmatchcase
 
-    from . import suites
+    from .harness import suites
 
     names = [c.name for c in cells]
     for pattern in patterns:
@@ -223,128 +224,15 @@ def _with_steps(cell, steps: int):
     return replace(cell, steps=steps, budget=f"{cell.budget}-{steps}steps")
 
 
-class _Display:
-    """Progress of the running cells: a rich display on a terminal, log lines otherwise."""
-
-    LOG_EVERY_S = 30.0
-
-    def __init__(self, jobs: list[tuple[Any, Path]], total: int, done_before: int) -> None:
-        self.jobs, self.total, self.done_before = jobs, total, done_before
-        self.live = sys.stderr.isatty()
-        self._logged: dict[Path, float] = {}
-        self._finished: set[Path] = set()
-        self._tasks: dict[Path, Any] = {}
-        self.progress = None
-        if self.live:
-            from rich.console import Console
-            from rich.progress import (
-                BarColumn,
-                MofNCompleteColumn,
-                Progress,
-                TextColumn,
-                TimeRemainingColumn,
-            )
-
-            self.progress = Progress(
-                TextColumn("{task.description}"),
-                BarColumn(),
-                MofNCompleteColumn(),
-                TextColumn("{task.fields[info]}"),
-                TimeRemainingColumn(),
-                console=Console(stderr=True),
-            )
-            self.overall = self.progress.add_task(
-                "cells", total=total, completed=done_before, info=""
-            )
-            self.progress.start()
-
-    def poll(self) -> None:
-        from .runs import ERROR_FILE, METRICS_FILE, PROGRESS_FILE, SKIPPED_FILE, read_json
-
-        for index, (_, folder) in enumerate(self.jobs):
-            if folder in self._finished:
-                continue
-            try:
-                state = read_json(folder / PROGRESS_FILE)
-            except (OSError, ValueError):
-                continue
-            finished = any((folder / f).exists() for f in (METRICS_FILE, ERROR_FILE, SKIPPED_FILE))
-            name = f"[{self.done_before + index + 1}/{self.total}] {folder.name}"
-            reward = state.get("last_eval_reward")
-            info = f"{state['steps_per_s']:.0f} steps/s" if state["steps_per_s"] else state["phase"]
-            if reward is not None:
-                info += f", last eval {reward:.1f}"
-            if self.progress is not None:
-                if folder not in self._tasks:
-                    self._tasks[folder] = self.progress.add_task(
-                        name, total=state["total"], info=""
-                    )
-                self.progress.update(self._tasks[folder], completed=state["steps"], info=info)
-                if finished:
-                    self.progress.remove_task(self._tasks[folder])
-                    self.progress.advance(self.overall)
-            else:
-                now = time.monotonic()
-                if finished or now - self._logged.get(folder, -1e9) >= self.LOG_EVERY_S:
-                    self._logged[folder] = now
-                    left = state["total"] - state["steps"]
-                    eta = (
-                        f", ETA {left / state['steps_per_s']:.0f} s" if state["steps_per_s"] else ""
-                    )
-                    status = "finished" if finished else f"{state['steps']}/{state['total']} steps"
-                    print(f"{name}: {status} ({info}{eta})", file=sys.stderr, flush=True)
-            if finished:
-                self._finished.add(folder)
-
-    def close(self) -> None:
-        if self.progress is not None:
-            self.progress.stop()
-
-
 def _execute(args: argparse.Namespace) -> int:
-    from rich.console import Console
+    from .boards.publish import Publisher, outcomes
+    from .harness import backends
+    from .harness.display import Display
 
-    from . import backends, results, runs, suites
-
-    if args.workers is not None and args.workers <= 0:
-        raise suites.ConfigError(f"--workers must be positive, got {args.workers}")
-    if args.threads <= 0:
-        raise suites.ConfigError(f"--threads must be positive, got {args.threads}")
-    if args.resume:
-        if any((args.suite, args.config, args.env, args.agent, args.steps, args.seeds, args.only)):
-            raise suites.ConfigError(
-                "--resume DIR continues that run as it was planned; drop the other options"
-            )
-        run_dir = Path(args.resume)
-        run = runs.load_run(run_dir)
-        cells = [suites.Cell.from_dict(c) for c in run["cells"]]
-        suite_name, budget_name = run["suite"], run["budget"]
-        args.leaderboard = args.leaderboard or run.get("leaderboard")
-        args.publish = args.publish or run.get("publish", False)
-    else:
-        suite_name, budget_name, cells = _plan(args)
-        suites.check_cells(cells)
-        run_dir = runs.new_run_dir(args.out)
-        runs.write_json(
-            run_dir / runs.RUN_FILE,
-            {
-                "suite": suite_name,
-                "budget": budget_name,
-                "argv": sys.argv[1:],
-                "leaderboard": args.leaderboard,
-                "publish": args.publish,
-                "cells": [c.to_dict() for c in cells],
-            },
-        )
+    _check_resources(args)
+    suite_name, budget_name, cells, run_dir = _start(args)
     folders = [run_dir / c.folder_name(i) for i, c in enumerate(cells)]
-    jobs = []
-    for cell, folder in zip(cells, folders, strict=True):
-        state = runs.cell_state(folder)
-        if state == "done":
-            continue
-        if state in ("failed", "skipped"):  # tried again: the cause may be gone
-            (folder / (runs.ERROR_FILE if state == "failed" else runs.SKIPPED_FILE)).unlink()
-        jobs.append((cell, folder))
+    jobs = _pending(cells, folders)
     done_before = len(cells) - len(jobs)
     print(
         f"snn_bench.run: suite {suite_name}, budget {budget_name}, {len(cells)} cells "
@@ -352,8 +240,9 @@ def _execute(args: argparse.Namespace) -> int:
         file=sys.stderr,
         flush=True,
     )
-    display = _Display(jobs, len(cells), done_before)
-    publisher = _Publisher(args, run_dir, suite_name, budget_name, cells, folders)
+    display = Display(jobs, len(cells), done_before)
+    target = _target(args, suite_name) if args.leaderboard or args.publish else None
+    publisher = Publisher(target, args.publish, run_dir, suite_name, budget_name, cells, folders)
     completed = False
     try:
         backends.run_jobs(
@@ -377,8 +266,77 @@ def _execute(args: argparse.Namespace) -> int:
                 flush=True,
             )
     publisher.poll()
-    entries = publisher.entries
-    finished, failed, skipped = _outcomes(cells, folders)
+    return _report(args, run_dir, suite_name, publisher.entries, outcomes(cells, folders))
+
+
+def _check_resources(args: argparse.Namespace) -> None:
+    from .harness.suites import ConfigError
+
+    if args.workers is not None and args.workers <= 0:
+        raise ConfigError(f"--workers must be positive, got {args.workers}")
+    if args.threads <= 0:
+        raise ConfigError(f"--threads must be positive, got {args.threads}")
+
+
+def _start(args: argparse.Namespace) -> tuple[str, str, list, Path]:
+    """(suite, budget, cells, run folder): the resumed run's, or a new one's (``run.json``
+    written)."""
+    from .harness import run_folder, suites
+    from .harness.cells import Cell
+
+    if args.resume:
+        if any((args.suite, args.config, args.env, args.agent, args.steps, args.seeds, args.only)):
+            raise suites.ConfigError(
+                "--resume DIR continues that run as it was planned; drop the other options"
+            )
+        run_dir = Path(args.resume)
+        run = run_folder.load_run(run_dir)
+        args.leaderboard = args.leaderboard or run.get("leaderboard")
+        args.publish = args.publish or run.get("publish", False)
+        cells = [Cell.from_dict(c) for c in run["cells"]]
+        return run["suite"], run["budget"], cells, run_dir
+    suite_name, budget_name, cells = _plan(args)
+    suites.check_cells(cells)
+    run_dir = run_folder.new_run_dir(args.out)
+    run_folder.write_run(
+        run_dir,
+        {
+            "suite": suite_name,
+            "budget": budget_name,
+            "argv": sys.argv[1:],
+            "leaderboard": args.leaderboard,
+            "publish": args.publish,
+            "cells": [c.to_dict() for c in cells],
+        },
+    )
+    return suite_name, budget_name, cells, run_dir
+
+
+def _pending(cells: list, folders: list[Path]) -> list[tuple]:
+    """The (cell, folder) jobs still to run; a failed or skipped cell is tried again (the cause
+    may be gone)."""
+    from .harness.cell_folder import CellFolder
+
+    jobs = []
+    for cell, path in zip(cells, folders, strict=True):
+        folder = CellFolder(path)
+        state = folder.state()
+        if state == "done":
+            continue
+        if state in ("failed", "skipped"):
+            folder.forget_outcome()
+        jobs.append((cell, path))
+    return jobs
+
+
+def _report(args, run_dir: Path, suite: str, entries: list, ended: tuple) -> int:
+    """Print the results table and where things are; 1 when a cell failed, else 0."""
+    from rich.console import Console
+
+    from .boards import results
+    from .harness.run_folder import LEADERBOARD_FILE
+
+    finished, failed, skipped = ended
     labels = {c.key: c.label for c, _, _ in finished}
     first = {}
     for cell, metrics, _ in finished:
@@ -388,99 +346,23 @@ def _execute(args: argparse.Namespace) -> int:
     console.print(
         f"Run folder: {run_dir} (a folder per cell: model, metrics.json, monitor CSV, trace)"
     )
-    console.print(f"Results: {run_dir / 'leaderboard.json'}")
+    console.print(f"Results: {run_dir / LEADERBOARD_FILE}")
     if args.leaderboard or args.publish:
-        console.print(f"Merged into: {_target(args, suite_name)}")
+        console.print(f"Merged into: {_target(args, suite)}")
     for cell, reason in skipped:
         print(f"snn_bench.run: skipped {cell.label}: {reason}", file=sys.stderr)
     if failed:
+        total = len(finished) + len(failed) + len(skipped)
         print(
-            f"snn_bench.run: {len(failed)} of {len(cells)} cells failed (see their error.json)",
+            f"snn_bench.run: {len(failed)} of {total} cells failed (see their error.json)",
             file=sys.stderr,
         )
         return 1
     return 0
 
 
-def _outcomes(cells, folders) -> tuple[list, list, list]:
-    """(finished, failed, skipped) cells of a run: ``(cell, metrics, folder)`` for the finished,
-    ``(cell, why)`` for the others (a cell that is neither: "did not finish")."""
-    from . import runs
-
-    finished, failed, skipped = [], [], []
-    for cell, folder in zip(cells, folders, strict=True):
-        if (folder / runs.METRICS_FILE).exists():
-            finished.append((cell, runs.read_json(folder / runs.METRICS_FILE), folder))
-        elif (folder / runs.SKIPPED_FILE).exists():
-            skipped.append((cell, runs.read_json(folder / runs.SKIPPED_FILE)["reason"]))
-        else:
-            error = (
-                runs.read_json(folder / runs.ERROR_FILE)["error"]
-                if (folder / runs.ERROR_FILE).exists()
-                else "did not finish"
-            )
-            failed.append((cell, error))
-    return finished, failed, skipped
-
-
-class _Publisher:
-    """Writes the leaderboards as cells finish, not only at the end of the run: on each poll
-    where a cell has finished since the last write, the run's ``leaderboard.json`` (and the
-    ``--leaderboard`` / ``--publish`` target) get the rows of every cell finished so far. A run
-    that is cut off keeps the rows of its finished cells; a key's row holds the seeds finished
-    so far, and the next write replaces it."""
-
-    def __init__(self, args, run_dir: Path, suite: str, budget: str, cells, folders) -> None:
-        self.args, self.run_dir, self.suite, self.budget = args, run_dir, suite, budget
-        self.cells, self.folders = cells, folders
-        self.published: set[Path] = set()
-        self.entries: list[dict] = []  # the rows of the last write
-
-    def poll(self) -> None:
-        from .runs import METRICS_FILE
-
-        done = {folder for folder in self.folders if (folder / METRICS_FILE).exists()}
-        if done <= self.published:
-            return
-        finished, _, _ = _outcomes(self.cells, self.folders)
-        self.entries = _write_leaderboards(
-            self.args, self.run_dir, self.suite, self.budget, finished
-        )
-        self.published = done
-
-
 def _target(args: argparse.Namespace, suite: str) -> Path:
     return Path(args.leaderboard) if args.leaderboard else Path("leaderboards") / f"{suite}.json"
-
-
-def _write_leaderboards(args, run_dir: Path, suite: str, budget: str, finished) -> list[dict]:
-    """The run's own ``leaderboard.json`` and, when asked, the merge into the target file
-    (with each entry's first-seed trace copied beside it, so the page has it)."""
-    from . import leaderboard, results
-
-    if not finished:
-        return []
-    traces = {}
-    for cell, _, folder in finished:
-        if (folder / "trace.json").exists():
-            traces.setdefault(cell.key, f"{folder.name}/trace.json")
-    entries = results.build_entries(finished, run_dir.name, traces)
-    leaderboard.merge(run_dir / "leaderboard.json", entries, suite, budget)
-    if args.leaderboard or args.publish:
-        target = _target(args, suite)
-        trace_dir = target.parent / "traces" / suite
-        trace_dir.mkdir(parents=True, exist_ok=True)
-        published = []
-        for entry in entries:
-            if entry["trace"]:
-                name = "".join(ch if ch.isalnum() else "_" for ch in entry["key"]) + ".json"
-                shutil.copyfile(run_dir / entry["trace"], trace_dir / name)
-                entry = {**entry, "trace": f"traces/{suite}/{name}"}
-            published.append(entry)
-        if args.publish:
-            published += leaderboard.published_entries(suite)
-        leaderboard.merge(target, published, suite, budget, replace_published=args.publish)
-    return entries
 
 
 def _exit_on_sigterm(signum: int, _frame) -> None:
@@ -488,21 +370,21 @@ def _exit_on_sigterm(signum: int, _frame) -> None:
     raise SystemExit(128 + signum)
 
 
-def main(argv: list[str] | None = None) -> int:
-    args = build_parser().parse_args(argv)
+def main(argv: list[str] | None = None, prog: str = "python -m snn_bench.run") -> int:
+    args = build_parser(prog).parse_args(argv)
     if args.list:
         print(list_everything())
         return 0
-    from .leaderboard import LeaderboardError
-    from .runs import RunError
-    from .suites import ConfigError
+    from .boards.board_file import LeaderboardError
+    from .harness.run_folder import RunError
+    from .harness.suites import ConfigError
 
     in_main_thread = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _exit_on_sigterm) if in_main_thread else None
     try:
         return _execute(args)
     except (ConfigError, RunError, LeaderboardError) as exc:
-        print(f"python -m snn_bench.run: error: {exc}", file=sys.stderr)
+        print(f"{prog}: error: {exc}", file=sys.stderr)
         return 2
     finally:
         if in_main_thread:

@@ -26,7 +26,8 @@ import pytest
 import torch
 from snn_bench.agents import make_model
 
-from snn_bench import backends, suites, train
+from snn_bench.harness import backends, checkpoints, suites
+from snn_bench.harness import training as train
 
 
 def _cell(steps: int, checkpoint_every: int, seed: int = 0) -> suites.Cell:
@@ -114,7 +115,7 @@ class _Killed(Exception):
 def test_resume_costs_little(benchmark, tmp_path, monkeypatch, one_thread):
     steps = _size(benchmark, 1500, 300)
     cell = _cell(steps, checkpoint_every=steps // 4)
-    save = train._save_checkpoint
+    save = checkpoints.save
     walls = {"whole": [], "resumed": []}
 
     def save_then_die(model, folder, state):
@@ -128,10 +129,10 @@ def test_resume_costs_little(benchmark, tmp_path, monkeypatch, one_thread):
         walls["whole"].append(time.perf_counter() - start)
         folder = tmp_path / f"cut{time.perf_counter_ns()}"
         start = time.perf_counter()
-        monkeypatch.setattr(train, "_save_checkpoint", save_then_die)
+        monkeypatch.setattr(checkpoints, "save", save_then_die)
         with pytest.raises(_Killed):
             train.train(cell, folder)
-        monkeypatch.setattr(train, "_save_checkpoint", save)
+        monkeypatch.setattr(checkpoints, "save", save)
         train.train(cell, folder)
         walls["resumed"].append(time.perf_counter() - start)
 

@@ -7,7 +7,7 @@ import pytest
 import torch
 from torch import nn
 
-from snn_bench.counting import OpCounter, core_connection_layers, declared_timesteps
+from snn_bench.scoring.counting import OpCounter, core_connection_layers, declared_timesteps
 
 
 class Threshold(nn.Module):

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import pytest
 
-from snn_bench import energy
-from snn_bench.energy import DeviceProfile, load_profiles
+from snn_bench.scoring import energy
+from snn_bench.scoring.energy import DeviceProfile, load_profiles
 
 # per inference: 150 dense synops of which 100 effective, 50 dense real-valued MACs
 COUNTS = {

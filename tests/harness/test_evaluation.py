@@ -11,9 +11,9 @@ from snn_bench.envs.cot import cost_of_transport
 from torch import nn
 
 import snn_bench  # noqa: F401  (registers SnnBench/*)
-from snn_bench import energy
-from snn_bench.evaluation import COUNT_NAMES, control_rate_hz, evaluate
-from snn_bench.metrics import METRIC_NAMES
+from snn_bench.scoring import energy
+from snn_bench.scoring.evaluation import COUNT_NAMES, control_rate_hz, evaluate
+from snn_bench.scoring.metrics import METRIC_NAMES
 
 
 class Walk1D(gym.Env):

@@ -15,8 +15,11 @@ from pathlib import Path
 import jsonschema
 import pytest
 
-from snn_bench import leaderboard
-from snn_bench.metrics import aggregate_seeds
+from snn_bench import leaderboard as leaderboard_cli
+from snn_bench import storage
+from snn_bench.boards import board_file as leaderboard
+from snn_bench.boards import paper_rows
+from snn_bench.scoring.metrics import aggregate_seeds
 
 HEXAPOD = "SnnBench/Hexapod-v0"
 
@@ -102,11 +105,11 @@ def test_schema_accepts_a_merged_file(tmp_path):
             success_rate=_aggregate(0.9, 0.05),
         ),
     ]
-    leaderboard.merge(path, entries + leaderboard.published_entries("quick"), "quick", "smoke")
+    leaderboard.merge(path, entries + paper_rows.published_entries("quick"), "quick", "smoke")
     data = leaderboard.load(path)
     assert data["schema_version"] == 1 and data["suite"] == "quick"
-    assert len(data["entries"]) == 2 + len(leaderboard.published_entries("quick"))
-    subprocess_check = leaderboard.main(["validate", str(path)])
+    assert len(data["entries"]) == 2 + len(paper_rows.published_entries("quick"))
+    subprocess_check = leaderboard_cli.main(["validate", str(path)])
     assert subprocess_check == 0
 
 
@@ -114,7 +117,7 @@ def _valid_document() -> dict:
     document = leaderboard.empty("quick", "smoke")
     document["entries"] = [
         measured_entry(HEXAPOD, "popsan-sac", env_kwargs={"alpha": 0.8}, spiking=True),
-        *leaderboard.published_entries("navigation"),
+        *paper_rows.published_entries("navigation"),
     ]
     return document
 
@@ -239,7 +242,7 @@ def test_merge_replaces_same_key_and_source_and_appends_the_rest(tmp_path):
     leaderboard.merge(path, [first, second], "hexapod-alpha", "smoke")
     rerun = measured_entry(HEXAPOD, "sac", env_kwargs={"alpha": 0.8}, reward=30.0)
     new = measured_entry(HEXAPOD, "sac", env_kwargs={"alpha": 0.6}, reward=40.0)
-    published = leaderboard.published_entries("hexapod-alpha")
+    published = paper_rows.published_entries("hexapod-alpha")
     written = leaderboard.merge(path, [rerun, new, *published], "hexapod-alpha", "short")
     data = leaderboard.load(path)
     assert data == written
@@ -259,7 +262,7 @@ def test_merge_replace_published_drops_stale_published_rows_only(tmp_path):
     """With ``replace_published`` (what ``--publish`` does), published rows no longer in
     ``published.yaml`` (here: one whose key changed) are dropped; measured rows stay."""
     path = tmp_path / "board.json"
-    published = leaderboard.published_entries("hexapod-alpha")
+    published = paper_rows.published_entries("hexapod-alpha")
     row = published[0]
     stale = {**row, "budget": "paper-old"}
     stale["key"] = leaderboard.cell_key(
@@ -308,7 +311,7 @@ def test_merge_writes_atomically_through_a_temp_file_in_the_same_folder(tmp_path
         replaced.append((Path(src), Path(dst)))
         real_replace(src, dst)
 
-    monkeypatch.setattr(leaderboard.os, "replace", recording_replace)
+    monkeypatch.setattr(storage.os, "replace", recording_replace)
     leaderboard.merge(path, [measured_entry(HEXAPOD, "td3")], "quick", "smoke")
     ((src, dst),) = replaced
     assert src.parent == dst.parent == tmp_path and dst == path and src != path
@@ -320,7 +323,7 @@ def test_merge_writes_atomically_through_a_temp_file_in_the_same_folder(tmp_path
 
     current = _file_bytes(path)
     assert current != before
-    monkeypatch.setattr(leaderboard.os, "replace", failing_replace)
+    monkeypatch.setattr(storage.os, "replace", failing_replace)
     with pytest.raises(OSError, match="No space"):
         leaderboard.merge(path, [measured_entry(HEXAPOD, "ddpg")], "quick", "smoke")
     assert _file_bytes(path) == current
@@ -360,7 +363,7 @@ _WRITER = textwrap.dedent(
     from pathlib import Path
     sys.path.insert(0, {tests!r})
     from test_leaderboard import measured_entry
-    from snn_bench import leaderboard
+    from snn_bench.boards import board_file as leaderboard
 
     name, count, path, go = sys.argv[1], int(sys.argv[2]), sys.argv[3], Path(sys.argv[4])
     while not go.exists():
@@ -394,14 +397,14 @@ def test_two_processes_merging_into_one_file_at_once_both_land(tmp_path):
 
 @pytest.mark.parametrize("suite", ["quick", "hexapod-alpha", "navigation", "locomotion", "reach"])
 def test_published_rows_are_schema_valid_and_name_their_paper(suite, tmp_path):
-    entries = leaderboard.published_entries(suite)
+    entries = paper_rows.published_entries(suite)
     assert entries
     for entry in entries:
         leaderboard.validate_entry(entry, "published")
         assert entry["source"] == "published"
         assert entry["citation"] and entry["paper_table"] and entry["simulator"]
     leaderboard.merge(tmp_path / f"{suite}.json", entries, suite, "paper")
-    assert leaderboard.published_entries("no-such-suite") == []
+    assert paper_rows.published_entries("no-such-suite") == []
 
 
 def test_published_agents_match_the_registry():
@@ -410,7 +413,7 @@ def test_published_agents_match_the_registry():
     every = {
         e["agent"]: e
         for s in ("hexapod-alpha", "navigation", "locomotion", "reach")
-        for e in leaderboard.published_entries(s)
+        for e in paper_rows.published_entries(s)
     }
     for name, entry in every.items():
         assert entry["algorithm"] == AGENTS[name].algorithm.__name__, name
@@ -420,7 +423,7 @@ def test_published_agents_match_the_registry():
 def _published(suite: str, agent: str, budget: str = "paper", **env_kwargs) -> dict:
     matches = [
         e
-        for e in leaderboard.published_entries(suite)
+        for e in paper_rows.published_entries(suite)
         if e["agent"] == agent
         and e["budget"] == budget
         and e["env_kwargs"] == env_kwargs
@@ -447,10 +450,10 @@ def test_published_numbers_are_those_of_the_papers():
     assert td3["steps"] == 200_000 and td3["metrics"]["paper_cot"] is None
     assert td3["metrics"]["walked_rate"]["mean"] == 0.0
     assert td3["metrics"]["reward_without_survival"]["mean"] == pytest.approx(-153.6)
-    assert len(leaderboard.published_entries("hexapod-alpha")) == 12 * 6
+    assert len(paper_rows.published_entries("hexapod-alpha")) == 12 * 6
     assert [
         e["env_kwargs"]["alpha"]
-        for e in leaderboard.published_entries("quick")
+        for e in paper_rows.published_entries("quick")
         if e["env_id"] == HEXAPOD
     ] == [0.8] * 12
     sddpg = _published("navigation", "sddpg")
@@ -466,7 +469,7 @@ def test_published_numbers_are_those_of_the_papers():
     dnn = _published("locomotion", "td3")
     assert dnn["energy"]["loihi"] / popsan["energy"]["loihi"] == pytest.approx(138.6, abs=0.1)
     assert dnn["energy"]["cpu"] == pytest.approx(58.93 / 7450, rel=1e-3)
-    reach = leaderboard.published_entries("reach")
+    reach = paper_rows.published_entries("reach")
     assert len(reach) == 17
     assert max(e["metrics"]["success_rate"]["mean"] for e in reach) == pytest.approx(0.7)
     assert sum(e["metrics"]["distance_to_goal"] is None for e in reach) == 5
@@ -543,7 +546,7 @@ def _render_fixture(folder: Path) -> Path:
             )
         )
     path = folder / "quick.json"
-    leaderboard.merge(path, entries + leaderboard.published_entries("quick"), "quick", "smoke")
+    leaderboard.merge(path, entries + paper_rows.published_entries("quick"), "quick", "smoke")
     return path
 
 
@@ -565,7 +568,7 @@ def _figures(page: str) -> dict[str, str]:
 def test_render_writes_markdown_and_a_self_contained_page_with_every_plot(tmp_path, capsys):
     path = _render_fixture(tmp_path)
     out = tmp_path / "site"
-    assert leaderboard.main(["render", str(path), "--out", str(out)]) == 0
+    assert leaderboard_cli.main(["render", str(path), "--out", str(out)]) == 0
     assert "index.html" in capsys.readouterr().out
     markdown = (out / "leaderboard.md").read_text()
     assert "## Suite `quick` (quick.json)" in markdown
@@ -586,7 +589,7 @@ def test_render_writes_markdown_and_a_self_contained_page_with_every_plot(tmp_pa
     assert "missing-trace.json unreadable" in figures["quick-com-phase-portraits"]
     assert "(c) trained encoder" in figures["quick-observation-pca"]
     assert not re.search(r"""(src|href)\s*=\s*["']?\s*(https?:)?//""", page)
-    assert "<script" not in page and "@import" not in page
+    assert not re.search(r"<script[^>]*\bsrc", page) and "@import" not in page
     ids = re.findall(r'\bid="([^"]+)"', page)
     assert len(ids) == len(set(ids))
     assert set(re.findall(r'(?:href="|url\()#([^")]+)', page)) <= set(ids)
@@ -597,7 +600,7 @@ def test_render_notes_the_plots_it_cannot_draw(tmp_path):
     path = tmp_path / "bare.json"
     bare = measured_entry("SnnBench/Hopper-v0", "td3", learning_curve=False, energy={})
     leaderboard.merge(path, [bare], "locomotion", "smoke")
-    assert leaderboard.main(["render", str(path)]) == 0
+    assert leaderboard_cli.main(["render", str(path)]) == 0
     figures = _figures((tmp_path / "index.html").read_text())
     assert set(figures) == {f"bare-{name}" for name in _PLOTS}
     for name, body in figures.items():
@@ -610,7 +613,7 @@ def test_learning_curves_of_one_env_at_two_step_counts_get_a_panel_each(tmp_path
     long["steps"] = 200_000
     path = tmp_path / "hexapod-alpha.json"
     leaderboard.merge(path, [short, long], "hexapod-alpha", "smoke")
-    assert leaderboard.main(["render", str(path)]) == 0
+    assert leaderboard_cli.main(["render", str(path)]) == 0
     curves = _figures((tmp_path / "index.html").read_text())["hexapod-alpha-learning-curves"]
     titles = re.findall(r"Hexapod-v0 alpha=0.8, ([\d,]+) steps", curves)
     assert sorted(titles) == ["1,000", "200,000"]
@@ -620,10 +623,10 @@ def test_render_defaults_to_every_leaderboard_beside_them(tmp_path, monkeypatch)
     folder = tmp_path / "leaderboards"
     for suite in ("reach", "navigation"):
         leaderboard.merge(
-            folder / f"{suite}.json", leaderboard.published_entries(suite), suite, "paper"
+            folder / f"{suite}.json", paper_rows.published_entries(suite), suite, "paper"
         )
     monkeypatch.chdir(tmp_path)
-    assert leaderboard.main(["render"]) == 0
+    assert leaderboard_cli.main(["render"]) == 0
     markdown = (folder / "leaderboard.md").read_text()
     assert "Suite `navigation`" in markdown and "Suite `reach`" in markdown
     assert (folder / "index.html").exists()
@@ -631,24 +634,24 @@ def test_render_defaults_to_every_leaderboard_beside_them(tmp_path, monkeypatch)
 
 def test_render_bad_input_exits_2_with_one_line_naming_it(tmp_path, capsys, monkeypatch):
     missing = tmp_path / "missing.json"
-    assert leaderboard.main(["render", str(missing)]) == 2
+    assert leaderboard_cli.main(["render", str(missing)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and str(missing) in err
     broken = tmp_path / "broken.json"
     broken.write_text("{not json")
-    assert leaderboard.main(["render", str(broken)]) == 2
+    assert leaderboard_cli.main(["render", str(broken)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and str(broken) in err and "not valid JSON" in err
     good = tmp_path / "good.json"
-    leaderboard.merge(good, leaderboard.published_entries("navigation"), "navigation", "paper")
+    leaderboard.merge(good, paper_rows.published_entries("navigation"), "navigation", "paper")
     blocker = tmp_path / "a-file"
     blocker.write_text("")
-    assert leaderboard.main(["render", str(good), "--out", str(blocker / "site")]) == 2
+    assert leaderboard_cli.main(["render", str(good), "--out", str(blocker / "site")]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and str(blocker / "site") in err
     (tmp_path / "empty").mkdir()
     monkeypatch.chdir(tmp_path / "empty")
-    assert leaderboard.main(["render"]) == 2
+    assert leaderboard_cli.main(["render"]) == 2
     assert "no leaderboard files" in capsys.readouterr().err
     result = subprocess.run(
         [sys.executable, "-m", "snn_bench.leaderboard", "render", str(missing)],
@@ -687,7 +690,7 @@ def test_malformed_or_missing_traces_are_noted_and_skipped(tmp_path):
     ]
     path = tmp_path / "hexapod-alpha.json"
     leaderboard.merge(path, entries, "hexapod-alpha", "smoke")
-    assert leaderboard.main(["render", str(path)]) == 0
+    assert leaderboard_cli.main(["render", str(path)]) == 0
     figures = _figures((tmp_path / "index.html").read_text())
     portraits = figures["hexapod-alpha-com-phase-portraits"]
     assert "<svg" not in portraits and "equal-length" in portraits

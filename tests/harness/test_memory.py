@@ -15,7 +15,8 @@ import json, resource, sys
 import torch
 torch.set_num_threads(1)
 from pathlib import Path
-from snn_bench import suites, train
+from snn_bench.harness import cell_runner, checkpoints, suites
+from snn_bench.harness import training as train
 
 folder = Path(sys.argv[1])
 cell = suites.expand(suites.load_suite("hexapod-alpha"), suites.get_budget("paper"))[0]
@@ -41,7 +42,8 @@ import json, resource, sys
 import torch
 torch.set_num_threads(1)
 from pathlib import Path
-from snn_bench import suites, train
+from snn_bench.harness import cell_runner, checkpoints, suites
+from snn_bench.harness import training as train
 
 folder = Path(sys.argv[1])
 cell = suites.expand(suites.load_suite("hexapod-alpha"), suites.get_budget("paper"))[0]

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from snn_bench.envs.cot import cost_of_transport
 
-from snn_bench.metrics import (
+from snn_bench.scoring.metrics import (
     METRIC_NAMES,
     Episode,
     EpisodeRecorder,

@@ -13,7 +13,11 @@ from pathlib import Path
 
 import pytest
 
-from snn_bench import leaderboard, render
+from snn_bench import leaderboard as leaderboard_cli
+from snn_bench import storage
+from snn_bench.boards import board_file as leaderboard
+from snn_bench.boards import paper_rows
+from snn_bench.boards import page as render
 
 ROOT = Path(__file__).resolve().parents[2]
 BOARDS = sorted((ROOT / "leaderboards").glob("*.json"))
@@ -75,7 +79,7 @@ def test_results_page_opens_with_every_plot_and_no_console_error(tmp_path):
 
 def test_readme_results_section_is_written_by_the_render_command(tmp_path):
     board = tmp_path / "quick.json"
-    leaderboard.merge(board, leaderboard.published_entries("navigation"), "quick", "paper")
+    leaderboard.merge(board, paper_rows.published_entries("navigation"), "quick", "paper")
     readme = tmp_path / "README.md"
     readme.write_text(
         f"# x\n\n## Results\n\n{render.README_BEGIN}\nold\n{render.README_END}\n\nend\n"

@@ -7,7 +7,7 @@ import pytest
 import torch
 from torch import nn
 
-from snn_bench.quantize import evaluate_quantized, quantize_tensor, quantize_weights
+from snn_bench.scoring.quantize import evaluate_quantized, quantize_tensor, quantize_weights
 
 
 class Decoder(nn.Module):

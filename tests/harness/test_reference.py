@@ -5,8 +5,10 @@ from __future__ import annotations
 
 import pytest
 
-from snn_bench import reference, suites, train
-from snn_bench.runs import SKIPPED_FILE, read_json
+from snn_bench.harness import cell_runner, suites
+from snn_bench.harness import released as reference
+from snn_bench.harness.cell_folder import CellFolder
+from snn_bench.storage import read_json
 
 
 def _cell(agent: str, env_id: str, seed: int = 0, **changes) -> suites.Cell:
@@ -30,7 +32,7 @@ def _cell(agent: str, env_id: str, seed: int = 0, **changes) -> suites.Cell:
 
 
 def _need(agent: str) -> None:
-    files = [reference.reference_dir() / f for f in reference.PUBLISHED_AGENTS[agent].files]
+    files = [reference.reference_dir() / f for f in reference.RELEASED_AGENTS[agent].files]
     if not all(f.is_file() for f in files):
         pytest.skip(f"the authors' files are not here: {files}")
 
@@ -43,7 +45,7 @@ def test_published_popsan_scores_over_9000_on_halfcheetah_over_3_seeds(tmp_path,
     _need("published-popsan-td3")
     for seed in range(3):
         folder = tmp_path / f"s{seed}"
-        metrics = train.run_cell(
+        metrics = cell_runner.run_cell(
             _cell("published-popsan-td3", "SnnBench/HalfCheetah-v0", seed).to_dict(), str(folder)
         )
         assert metrics["steps"] == 0
@@ -63,7 +65,7 @@ def test_published_sddpg_reaches_more_goals_than_their_ddpg(tmp_path, one_thread
     for agent in ("published-sddpg", "published-ddpg-nav"):
         _need(agent)
         cell = _cell(agent, "SnnBench/MaplessNav-Test-v0", eval_episodes=200, eval_pairs=True)
-        metrics = train.run_cell(cell.to_dict(), str(tmp_path / agent))
+        metrics = cell_runner.run_cell(cell.to_dict(), str(tmp_path / agent))
         rates[agent] = metrics["scores"]["success_rate"]
         assert metrics["scores"]["energy"]
     assert rates["published-sddpg"] * 200 >= 190
@@ -73,8 +75,8 @@ def test_published_sddpg_reaches_more_goals_than_their_ddpg(tmp_path, one_thread
 def test_missing_weights_skip_the_cell_and_name_the_paths(tmp_path, monkeypatch):
     monkeypatch.setenv(reference.REFERENCE_ENV, str(tmp_path / "nowhere"))
     cell = _cell("published-ddpg-nav", "SnnBench/MaplessNav-Test-v0")
-    assert train.run_cell(cell.to_dict(), str(tmp_path / "cell")) is None
-    reason = read_json(tmp_path / "cell" / SKIPPED_FILE)["reason"]
+    assert cell_runner.run_cell(cell.to_dict(), str(tmp_path / "cell")) is None
+    reason = read_json(tmp_path / "cell" / CellFolder.SKIPPED)["reason"]
     assert str(tmp_path / "nowhere" / "sddpg-navigation" / "ddpg.pt") in reason
     assert reference.REFERENCE_ENV in reason
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from snn_bench.results import energy_ratio
+from snn_bench.boards.twins import energy_ratio
 
 
 def _entry(algorithm, spiking, dense_macs, timesteps, joules, env_kwargs=None):

@@ -12,8 +12,8 @@ import pytest
 from snn_bench.agents import AGENTS
 
 import snn_bench
-from snn_bench import suites
-from snn_bench.energy import load_profiles
+from snn_bench.harness import suites
+from snn_bench.scoring.energy import load_profiles
 from snn_bench.run import _plan, build_parser, main
 
 

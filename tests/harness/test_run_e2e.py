@@ -13,8 +13,9 @@ from pathlib import Path
 
 import pytest
 
-from snn_bench import leaderboard, suites
-from snn_bench.runs import read_json
+from snn_bench.boards import board_file as leaderboard
+from snn_bench.harness import suites
+from snn_bench.storage import read_json
 
 ENV = {**os.environ, "PYTHONWARNINGS": "ignore", "MUJOCO_GL": "egl"}
 CELL_FILES = {"cell.json", "config.json", "metrics.json", "learning_curve.json", "model.zip"}

@@ -6,7 +6,11 @@ from pathlib import Path
 
 import pytest
 
-from snn_bench import leaderboard, suites
+from snn_bench import leaderboard as leaderboard_cli
+from snn_bench import storage
+from snn_bench.boards import board_file as leaderboard
+from snn_bench.boards import paper_rows
+from snn_bench.harness import suites
 
 SHIPPED = ("quick", "locomotion", "hexapod-alpha", "navigation", "reach")
 
@@ -81,7 +85,7 @@ def test_budget_steps_first_matching_pattern_and_suite_override():
 def test_hexapod_published_rows_name_a_budget_with_their_step_count():
     """The hexapod paper's Tables 1-2 rows (200k and 500k steps) name the harness budgets that
     train that long, so a measured cell at that budget lands beside them."""
-    rows = leaderboard.published_entries("hexapod-alpha")
+    rows = paper_rows.published_entries("hexapod-alpha")
     assert {row["budget"] for row in rows} == {"paper", "paper-200k"}
     for row in rows:
         assert suites.get_budget(row["budget"]).steps_for(row["env_id"]) == row["steps"], row["key"]

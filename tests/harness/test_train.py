@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 import torch
 
-from snn_bench import suites, train
-from snn_bench.runs import read_json
+from snn_bench.harness import cell_runner, checkpoints, suites
+from snn_bench.harness import training as train
+from snn_bench.storage import read_json
 
 
 def _cell(agent: str, env_id: str = "SnnBench/MaplessNav-Stage1-v0", **changes) -> suites.Cell:
@@ -69,7 +70,7 @@ def test_resumed_cell_equals_an_uninterrupted_one(name, tmp_path, monkeypatch, o
     checkpoint and a resume equal those of an uninterrupted run of the same cell."""
     cell = CASES[name]
     whole, whole_state = train.train(cell, tmp_path / "whole")
-    save = train._save_checkpoint
+    save = checkpoints.save
     calls = []
 
     def save_then_die(model, folder, state):
@@ -78,10 +79,10 @@ def test_resumed_cell_equals_an_uninterrupted_one(name, tmp_path, monkeypatch, o
         if len(calls) == 2:
             raise _Killed
 
-    monkeypatch.setattr(train, "_save_checkpoint", save_then_die)
+    monkeypatch.setattr(checkpoints, "save", save_then_die)
     with pytest.raises(_Killed):
         train.train(cell, tmp_path / "cut")
-    monkeypatch.setattr(train, "_save_checkpoint", save)
+    monkeypatch.setattr(checkpoints, "save", save)
     assert read_json(tmp_path / "cut" / "checkpoint" / "state.json")["steps"] == calls[1]
     resumed, state = train.train(cell, tmp_path / "cut")
     assert state["steps"] == whole_state["steps"] == resumed.num_timesteps
@@ -122,7 +123,7 @@ def test_run_cell_writes_every_file_and_scores_the_hexapod(tmp_path, one_thread)
         steps=100,
         agent_overrides={"n_envs": 1, "n_steps": 100, "batch_size": 50, "n_epochs": 1},
     )
-    metrics = train.run_cell(cell.to_dict(), str(tmp_path))
+    metrics = cell_runner.run_cell(cell.to_dict(), str(tmp_path))
     names = {p.name for p in tmp_path.iterdir()}
     expected = {"cell.json", "config.json", "metrics.json", "learning_curve.json", "model.zip"}
     expected |= {"model.zip.vecnormalize.pkl", "train_0.monitor.csv", "trace.json", "actor.nir"}

@@ -20,11 +20,11 @@ from typing import Any
 
 import numpy as np
 
-from .metrics import aggregate_seeds
-from .suites import Cell
-
-SNN_PROFILES = ("loihi",)
-DNN_PROFILES = ("cpu", "gpu", "jetson_arm")
+from ..harness.cells import Cell, cell_key
+from ..scoring.energy import DNN_PROFILES, SNN_PROFILE
+from ..scoring.metrics import aggregate_seeds
+from .tables import joules
+from .twins import energy_ratio
 
 
 def _per_seed(metrics: Mapping[str, Any]) -> dict[str, float | None]:
@@ -83,8 +83,6 @@ def build_entries(
         run_name: the run folder's name, recorded in each entry.
         trace_path: per entry key, the trace path to record (default: none).
     """
-    from .leaderboard import cell_key
-
     groups: dict[str, list[tuple[Cell, Mapping[str, Any]]]] = {}
     for cell, metrics, _ in finished:
         groups.setdefault(cell.key, []).append((cell, metrics))
@@ -150,68 +148,12 @@ def _fmt(value: float | None, digits: int = 3) -> str:
     return f"{value:.{digits}g}"
 
 
-def _joules(value: float | None) -> str:
-    if value is None:
-        return "-"
-    for unit, scale in (("J", 1.0), ("mJ", 1e-3), ("uJ", 1e-6), ("nJ", 1e-9)):
-        if abs(value) >= scale:
-            return f"{value / scale:.3g} {unit}"
-    return f"{value * 1e12:.3g} pJ"
-
-
 def _reward_text(entry: Mapping[str, Any], per_cell: Mapping[str, Any]) -> str:
     reward = entry["metrics"]["reward"]
     if reward["n"] > 1:
         return f"{reward['mean']:.1f} +- {reward['std']:.1f} ({reward['n']} seeds)"
     stats = per_cell["scores"]["reward"]
     return f"{stats['mean']:.1f} +- {stats['std']:.1f}"
-
-
-def energy_ratio(entry: Mapping[str, Any], entries: Sequence[Mapping[str, Any]]) -> float | None:
-    """For a spiking entry: its DNN twin's energy per inference on ``cpu`` over this entry's on
-    ``loihi``. None when there is no twin.
-
-    The twin is a DNN entry on the same env and env kwargs: of the same algorithm if there is
-    one, and among those the network of the same size. The size is read from the counted
-    operations: a spiking network's dense-equivalent MACs per timestep (``dense_macs`` over
-    ``timesteps``) equal those of a dense network of its layers, so the twin is the DNN whose
-    ``dense_macs`` are closest to them (in ratio). A suite with two DNN sizes per algorithm (the
-    arm-reach paper's small and large networks) so pairs each spiking agent with its own size.
-    """
-    if not entry["spiking"] or not entry["energy"].get("loihi"):
-        return None
-    twins = [
-        e
-        for e in entries
-        if not e["spiking"]
-        and e["env_id"] == entry["env_id"]
-        and e["env_kwargs"] == entry["env_kwargs"]
-        and e["energy"].get("cpu")
-    ]
-    if not twins:
-        return None
-    per_step = _dense_macs_per_timestep(entry)
-    twin = min(
-        twins,
-        key=lambda e: (e["algorithm"] != entry["algorithm"], _size_mismatch(per_step, e)),
-    )
-    return twin["energy"]["cpu"] / entry["energy"]["loihi"]
-
-
-def _dense_macs_per_timestep(entry: Mapping[str, Any]) -> float | None:
-    ops = entry.get("ops") or {}
-    if not ops.get("dense_macs") or not ops.get("timesteps"):
-        return None
-    return ops["dense_macs"] / ops["timesteps"]
-
-
-def _size_mismatch(per_step: float | None, dnn: Mapping[str, Any]) -> float:
-    """``|log(DNN dense MACs / the spiking network's per timestep)|``; 0 when either is
-    unknown (then every DNN of the algorithm is as good a twin, the first wins)."""
-    dense = (dnn.get("ops") or {}).get("dense_macs")
-    if not per_step or not dense:
-        return 0.0
-    return abs(float(np.log(dense / per_step)))
 
 
 def table(
@@ -249,8 +191,8 @@ def table(
     for entry in entries:
         ops = entry["ops"] or {}
         metrics = entry["metrics"]
-        profiles = SNN_PROFILES if entry["spiking"] else DNN_PROFILES
-        energy = " | ".join(f"{p} {_joules(entry['energy'].get(p))}" for p in profiles)
+        profiles = (SNN_PROFILE,) if entry["spiking"] else DNN_PROFILES
+        energy = " | ".join(f"{p} {joules(entry['energy'].get(p))}" for p in profiles)
         kwargs = " ".join(f"{k}={v}" for k, v in sorted(entry["env_kwargs"].items()))
         success = metrics["success_rate"]
         cot = metrics["cot"]

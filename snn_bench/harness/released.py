@@ -1,5 +1,11 @@
 """The seed papers' released trained networks as harness agents (scored, never trained).
 
+Three things carry the word "published" in this project; this module is the middle one:
+the *loaders* of the authors' weight files (``snn_bench.agents.load_published_*``), the
+*released agents* here that a suite names (``published-sddpg``: a cell that scores those
+weights), and the *papers' numbers* (``snn_bench/data/published.yaml``, the
+``source: "published"`` rows of :mod:`snn_bench.boards.paper_rows`).
+
 A suite can name these agents like any other; their cells skip training and score the
 authors' own weights in our envs, so the leaderboards hold *measured* rows of *published*
 networks beside the rows we train. snn-bench does not ship the weights: they are read from the
@@ -40,7 +46,7 @@ class MissingReference(FileNotFoundError):
 
 
 @dataclass(frozen=True)
-class PublishedAgent:
+class ReleasedAgent:
     """One released network: its files (relative to the reference folder) and loader."""
 
     name: str
@@ -53,10 +59,10 @@ class PublishedAgent:
     description: str
 
 
-PUBLISHED_AGENTS: dict[str, PublishedAgent] = {
+RELEASED_AGENTS: dict[str, ReleasedAgent] = {
     agent.name: agent
     for agent in (
-        PublishedAgent(
+        ReleasedAgent(
             "published-popsan-td3",
             "TD3",
             True,
@@ -68,7 +74,7 @@ PUBLISHED_AGENTS: dict[str, PublishedAgent] = {
             POPSAN,
             "the authors' PopSAN TD3 actor for HalfCheetah (v3, 100 epochs)",
         ),
-        PublishedAgent(
+        ReleasedAgent(
             "published-sddpg",
             "DDPG",
             True,
@@ -77,7 +83,7 @@ PUBLISHED_AGENTS: dict[str, PublishedAgent] = {
             SDDPG,
             "the authors' SDDPG spiking actor for mapless navigation",
         ),
-        PublishedAgent(
+        ReleasedAgent(
             "published-ddpg-nav",
             "DDPG",
             False,
@@ -88,7 +94,7 @@ PUBLISHED_AGENTS: dict[str, PublishedAgent] = {
         ),
     )
 }
-"""Every published agent by name."""
+"""Every released agent by name (the names suites use: ``published-*``)."""
 
 
 def reference_dir() -> Path:
@@ -96,16 +102,16 @@ def reference_dir() -> Path:
     return Path(os.environ.get(REFERENCE_ENV, DEFAULT_REFERENCE))
 
 
-def load_published(name: str) -> Callable:
+def load_released(name: str) -> Callable:
     """The loaded policy (``snn_bench.agents.PublishedPolicy``) of published agent ``name``.
 
     Raises:
         ValueError: unknown name.
         MissingReference: a weight file is missing (every path looked for is named).
     """
-    if name not in PUBLISHED_AGENTS:
-        raise ValueError(f"unknown published agent {name!r}; known: {sorted(PUBLISHED_AGENTS)}")
-    agent = PUBLISHED_AGENTS[name]
+    if name not in RELEASED_AGENTS:
+        raise ValueError(f"unknown released agent {name!r}; known: {sorted(RELEASED_AGENTS)}")
+    agent = RELEASED_AGENTS[name]
     paths = [reference_dir() / f for f in agent.files]
     missing = [str(p) for p in paths if not p.is_file()]
     if missing:
@@ -113,6 +119,6 @@ def load_published(name: str) -> Callable:
             f"{name}: published weights not found: {', '.join(missing)} (set {REFERENCE_ENV} to "
             "the folder that holds the authors' files)"
         )
-    from . import agents
+    from .. import agents
 
     return getattr(agents, agent.loader)(*paths)

@@ -1,8 +1,8 @@
 """Where cells run: ``local`` (a process pool on this machine) or ``ray`` (one Ray task a cell).
 
 Both run :func:`run_guarded` on each (cell, folder) job, so both leave the same run folder
-(:mod:`snn_bench.runs`); the caller watches the folders' ``progress.json`` files through
-``on_poll`` while the jobs run and gets one :class:`Outcome` per job.
+(:mod:`snn_bench.harness.cell_folder`); the caller watches the folders' ``progress.json``
+files through ``on_poll`` while the jobs run and gets one :class:`Outcome` per job.
 
 - ``local``: one fresh ``multiprocessing`` process per cell, started with ``spawn`` (no forked
   torch or MuJoCo state; a cell's peak memory is its own), ``threads`` torch threads each
@@ -25,10 +25,9 @@ import os
 import traceback
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
-from .runs import ERROR_FILE, write_json
+from .cell_folder import CellFolder
 
 BACKENDS = ("local", "ray")
 POLL_S = 1.0
@@ -44,20 +43,16 @@ class Outcome:
 
 
 def run_guarded(cell: dict[str, Any], cell_dir: str, threads: int = 1) -> Outcome:
-    """Run one cell (:func:`snn_bench.train.run_cell` with ``threads`` torch threads); an
-    exception is written to the cell's ``error.json`` (message and traceback) and returned,
-    never raised."""
+    """Run one cell (:func:`snn_bench.harness.cell_runner.run_cell` with ``threads`` torch
+    threads); an exception is written to the cell's ``error.json`` (message and traceback)
+    and returned, never raised."""
     try:
-        from .train import run_cell
+        from .cell_runner import run_cell
 
         run_cell(cell, cell_dir, threads)
     except Exception as exc:  # a failed cell is recorded, the others go on
         message = f"{type(exc).__name__}: {exc}"
-        Path(cell_dir).mkdir(parents=True, exist_ok=True)
-        write_json(
-            Path(cell_dir) / ERROR_FILE,
-            {"error": message, "traceback": traceback.format_exc()},
-        )
+        CellFolder(cell_dir).write_error(message, traceback.format_exc())
         return Outcome(cell_dir, False, message)
     return Outcome(cell_dir, True)
 
@@ -145,8 +140,7 @@ def _local_outcome(process, receive, folder: str) -> Outcome:
 
 
 def _died(folder: str, message: str) -> Outcome:
-    Path(folder).mkdir(parents=True, exist_ok=True)
-    write_json(Path(folder) / ERROR_FILE, {"error": message, "traceback": None})
+    CellFolder(folder).write_error(message, None)
     return Outcome(folder, False, message)
 
 

@@ -48,7 +48,7 @@ import yaml
 if TYPE_CHECKING:
     from .counting import OpCounts
 
-SHIPPED_PROFILES = Path(__file__).with_name("data") / "energy_profiles.yaml"
+SHIPPED_PROFILES = Path(__file__).resolve().parents[1] / "data" / "energy_profiles.yaml"
 """The data file of the spec's device table."""
 
 TIMING_KEYS = (
@@ -59,6 +59,13 @@ TIMING_KEYS = (
     "barrier_ns_max",
 )
 """Keys of a profile's optional ``timing`` table (nanoseconds)."""
+
+SNN_PROFILE = "loihi"
+"""The device a spiking agent's energy is reported on (tables, plots, the DNN/SNN ratio)."""
+DNN_PROFILE = "cpu"
+"""The device a DNN agent's energy is reported on (tables, plots, the DNN/SNN ratio)."""
+DNN_PROFILES = (DNN_PROFILE, "gpu", "jetson_arm")
+"""The conventional devices the run's console table prices a DNN on, :data:`DNN_PROFILE` first."""
 
 PJ = 1e-12
 NS = 1e-9
@@ -315,8 +322,8 @@ def power_w(joules_per_inference: float, control_hz: float) -> float:
 def dnn_snn_ratio(
     dnn_counts: OpCounts | Mapping[str, float],
     snn_counts: OpCounts | Mapping[str, float],
-    dnn_profile: str | DeviceProfile = "cpu",
-    snn_profile: str | DeviceProfile = "loihi",
+    dnn_profile: str | DeviceProfile = DNN_PROFILE,
+    snn_profile: str | DeviceProfile = SNN_PROFILE,
     profiles: Mapping[str, DeviceProfile] | None = None,
 ) -> float:
     """How many times more energy per inference the DNN takes on ``dnn_profile`` than the SNN

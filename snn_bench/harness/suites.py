@@ -4,8 +4,8 @@ A *suite* (``snn_bench/data/suites/<name>.yaml``, or a user's ``--config FILE`` 
 schema, ``snn_bench/data/suite.schema.json``) lists env x agent entries and the seeds; a *budget*
 (``snn_bench/data/budgets.yaml``, schema ``budgets.schema.json``) says how many env steps each
 cell trains for, by env-id glob pattern, how many episodes score it and how often it is
-evaluated and checkpointed. :func:`expand` turns a suite and a budget into :class:`Cell`\\ s, one
-per (env, env kwargs, agent, overrides, seed); a cell is the unit that trains in one process.
+evaluated and checkpointed. :func:`expand` turns a suite and a budget into
+:class:`~snn_bench.harness.cells.Cell`\\ s, one per (env, env kwargs, agent, overrides, seed).
 
 Every file is checked against its JSON Schema; an error names the file, the path of the bad
 field inside it and the bad value (:class:`ConfigError`). Env ids, agent names and agent
@@ -19,7 +19,7 @@ import fnmatch
 import itertools
 import json
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -27,7 +27,9 @@ from typing import Any
 import jsonschema
 import yaml
 
-DATA = Path(__file__).resolve().parent / "data"
+from .cells import Cell
+
+DATA = Path(__file__).resolve().parents[1] / "data"
 SUITES_DIR = DATA / "suites"
 BUDGETS_FILE = DATA / "budgets.yaml"
 DEFAULT_SUITE = "quick"
@@ -92,64 +94,6 @@ class Suite:
     source: str = ""
 
 
-@dataclass(frozen=True)
-class Cell:
-    """One training run: an env (with kwargs), an agent (with overrides), a seed, a budget.
-
-    Everything :func:`snn_bench.train.run_cell` needs, as plain data (JSON round trip with
-    :meth:`to_dict` / :meth:`from_dict`), so that a cell can be sent to a worker process or a
-    Ray task and written into its folder.
-    """
-
-    suite: str
-    env_id: str
-    env_kwargs: Mapping[str, Any]
-    agent: str
-    label: str
-    agent_overrides: Mapping[str, Any]
-    seed: int
-    budget: str
-    steps: int
-    eval_episodes: int
-    eval_interval: int
-    eval_curve_episodes: int
-    checkpoint_every: int
-    max_episodes: int | None = None
-    eval_env_id: str | None = None
-    eval_env_kwargs: Mapping[str, Any] = field(default_factory=dict)
-    eval_pairs: bool = False
-
-    @property
-    def key(self) -> str:
-        """The leaderboard key of the cell's group: everything but the seed
-        (:func:`snn_bench.leaderboard.cell_key`)."""
-        from .leaderboard import cell_key
-
-        return cell_key(self.env_id, self.env_kwargs, self.agent, self.agent_overrides, self.budget)
-
-    @property
-    def name(self) -> str:
-        """``<env>-<kwargs>-<label>-s<seed>`` (``Hexapod-v0-alpha0.8-popsan-sac-s0``): what
-        ``--only`` matches, and the run folder's name after its index."""
-        env = self.env_id.split("/")[-1]
-        kwargs = "".join(f"-{k}{v}" for k, v in sorted(self.env_kwargs.items()))
-        text = f"{env}{kwargs}-{self.label}-s{self.seed}"
-        return "".join(c if c.isalnum() or c in "-_." else "_" for c in text)
-
-    def folder_name(self, index: int) -> str:
-        """``<index>-<name>``, readable and unique within a run."""
-        return f"{index:03d}-{self.name}"
-
-    def to_dict(self) -> dict[str, Any]:
-        """The cell as JSON-ready data."""
-        return json.loads(json.dumps(asdict(self)))
-
-    @classmethod
-    def from_dict(cls, data: Mapping[str, Any]) -> Cell:
-        """The cell :meth:`to_dict` wrote."""
-        return cls(**data)
-
-
 def available_suites() -> list[str]:
     """Names of the suites shipped in ``snn_bench/data/suites/``."""
     return sorted(p.stem for p in SUITES_DIR.glob("*.yaml"))
@@ -163,7 +107,7 @@ def load_suite(name_or_path: str | Path) -> Suite:
             or a schema violation (file, field path and value named).
     """
     path = Path(name_or_path)
-    if not path.suffix:
+    if not path.suffix and len(path.parts) == 1 and not path.is_file():
         path = SUITES_DIR / f"{name_or_path}.yaml"
         if not path.exists():
             raise ConfigError(
@@ -171,7 +115,13 @@ def load_suite(name_or_path: str | Path) -> Suite:
                 f"{_close(str(name_or_path), available_suites())}; "
                 f"shipped suites: {', '.join(available_suites())}"
             )
-    data = _validated(_read_yaml(path), "suite.schema.json", path)
+    data = _read_yaml(path)
+    if not isinstance(data, dict):
+        raise ConfigError(
+            f"{path}: not a suite file: expected a YAML mapping with name, description and "
+            f"cells, got {type(data).__name__}"
+        )
+    data = _validated(data, "suite.schema.json", path)
     return Suite(
         name=data["name"],
         description=data["description"],
@@ -278,11 +228,11 @@ def check_cells(cells: Sequence[Cell]) -> None:
         ConfigError: the first bad env id, env kwarg, agent name or override, named.
     """
     import gymnasium as gym
-
-    import snn_bench  # noqa: F401  (registers the env ids)
     from snn_bench.agents import AGENTS
 
-    from .reference import PUBLISHED_AGENTS
+    import snn_bench  # noqa: F401  (registers the env ids)
+
+    from .released import RELEASED_AGENTS
 
     known_envs = sorted(gym.registry)
     checked: set[str] = set()
@@ -303,7 +253,7 @@ def check_cells(cells: Sequence[Cell]) -> None:
                 gym.make(env_id, **kwargs).close()
             except (TypeError, ValueError) as exc:
                 raise ConfigError(f"env {env_id!r} refuses kwargs {dict(kwargs)}: {exc}") from None
-        if cell.agent in PUBLISHED_AGENTS:
+        if cell.agent in RELEASED_AGENTS:
             if cell.agent_overrides:
                 raise ConfigError(
                     f"{cell.agent} is a published network (scored, not trained): it takes no "
@@ -311,7 +261,7 @@ def check_cells(cells: Sequence[Cell]) -> None:
                 )
             continue
         if cell.agent not in AGENTS:
-            known = sorted(AGENTS) + sorted(PUBLISHED_AGENTS)
+            known = sorted(AGENTS) + sorted(RELEASED_AGENTS)
             raise ConfigError(f"unknown agent {cell.agent!r}{_close(cell.agent, known)}")
         try:
             AGENTS[cell.agent].resolved_hyperparameters(cell.env_id, cell.agent_overrides)
@@ -356,6 +306,8 @@ def _read_yaml(path: Path) -> Any:
         return yaml.safe_load(path.read_text())
     except OSError as exc:
         raise ConfigError(f"cannot read {path}: {exc.strerror}") from None
+    except UnicodeDecodeError:
+        raise ConfigError(f"{path}: not a suite file (not UTF-8 text)") from None
     except yaml.YAMLError as exc:
         raise ConfigError(f"{path}: malformed YAML: {' '.join(str(exc).split())}") from None
 

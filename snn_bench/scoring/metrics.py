@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import stats
 
-from .envs.cot import cost_of_transport
+from ..envs.cot import cost_of_transport
 
 REWARD = "reward"
 EPISODE_LENGTH = "episode_length"
