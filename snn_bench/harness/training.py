@@ -197,6 +197,19 @@ def _curve_point(cell: Cell, model: BaseAlgorithm, index: int) -> float:
     return float(result["reward"]["mean"])
 
 
+def resume(cell: Cell, folder: CellFolder, checkpoint: Path) -> tuple[BaseAlgorithm, dict]:
+    """The model and training state of ``cell`` at ``checkpoint``, on fresh training envs
+    (:func:`snn_bench.harness.checkpoints.resume`)."""
+    spec = AGENTS[cell.agent]
+    hp = spec.resolved_hyperparameters(cell.env_id, cell.agent_overrides)
+    return checkpoints.resume(
+        folder,
+        checkpoint,
+        spec.algorithm,
+        lambda: train_venv(cell, folder, int(hp.get("n_envs", 1)), append=True),
+    )
+
+
 def train(cell: Cell, folder: CellFolder | str | Path) -> tuple[BaseAlgorithm, dict]:
     """Train ``cell`` to its step budget, from its last checkpoint if there is one.
 
@@ -208,14 +221,7 @@ def train(cell: Cell, folder: CellFolder | str | Path) -> tuple[BaseAlgorithm, d
     folder = folder if isinstance(folder, CellFolder) else CellFolder(folder)
     checkpoint = folder.latest_checkpoint()
     if checkpoint is not None:
-        spec = AGENTS[cell.agent]
-        hp = spec.resolved_hyperparameters(cell.env_id, cell.agent_overrides)
-        model, state = checkpoints.resume(
-            folder,
-            checkpoint,
-            spec.algorithm,
-            lambda: train_venv(cell, folder, int(hp.get("n_envs", 1)), append=True),
-        )
+        model, state = resume(cell, folder, checkpoint)
     else:
         torch.manual_seed(cell.seed)
         model = build_model(cell, folder)

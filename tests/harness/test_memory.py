@@ -15,16 +15,17 @@ import json, resource, sys
 import torch
 torch.set_num_threads(1)
 from pathlib import Path
-from snn_bench.harness import cell_runner, checkpoints, suites
+from snn_bench.harness import checkpoints, suites
 from snn_bench.harness import training as train
+from snn_bench.harness.cell_folder import CellFolder
 
-folder = Path(sys.argv[1])
+folder = CellFolder(sys.argv[1])
 cell = suites.expand(suites.load_suite("hexapod-alpha"), suites.get_budget("paper"))[0]
 assert cell.agent == "popsan-sac" and cell.steps == 500_000
 model = train.build_model(cell, folder)
 buffer = model.replay_buffer
 assert buffer.buffer_size == 1_000_000
-for name in train._BUFFER_ARRAYS:            # a full 1M-transition buffer, every page touched
+for name in checkpoints._BUFFER_ARRAYS:            # a full 1M-transition buffer, every page touched
     array = getattr(buffer, name, None)
     if array is not None:
         array[:] = 1
@@ -33,7 +34,7 @@ state = {"steps": 500_000, "episodes": 0, "train_wall_s": 0.0, "eval_wall_s": 0.
          "checkpoint_wall_s": 0.0, "curve": {"steps": [], "mean": []}}
 model.num_timesteps = 500_000                # past learning_starts: real SAC updates
 model.learn(4, reset_num_timesteps=False)
-train._save_checkpoint(model, folder, state)
+checkpoints.save(model, folder, state)
 print(json.dumps({"peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
 """
 
@@ -42,12 +43,13 @@ import json, resource, sys
 import torch
 torch.set_num_threads(1)
 from pathlib import Path
-from snn_bench.harness import cell_runner, checkpoints, suites
+from snn_bench.harness import checkpoints, suites
 from snn_bench.harness import training as train
+from snn_bench.harness.cell_folder import CellFolder
 
-folder = Path(sys.argv[1])
+folder = CellFolder(sys.argv[1])
 cell = suites.expand(suites.load_suite("hexapod-alpha"), suites.get_budget("paper"))[0]
-model, _ = train._resume(cell, folder, folder / "checkpoint")
+model, _ = train.resume(cell, folder, folder.latest_checkpoint())
 assert model.replay_buffer.full and float(model.replay_buffer.observations[-1, 0, 0]) == 1.0
 model.learn(4, reset_num_timesteps=False)
 print(json.dumps({"peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))

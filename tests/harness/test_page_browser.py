@@ -13,11 +13,9 @@ from pathlib import Path
 
 import pytest
 
-from snn_bench import leaderboard as leaderboard_cli
-from snn_bench import storage
 from snn_bench.boards import board_file as leaderboard
-from snn_bench.boards import paper_rows
 from snn_bench.boards import page as render
+from snn_bench.boards import paper_rows
 
 ROOT = Path(__file__).resolve().parents[2]
 BOARDS = sorted((ROOT / "leaderboards").glob("*.json"))

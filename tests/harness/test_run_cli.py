@@ -13,8 +13,8 @@ from snn_bench.agents import AGENTS
 
 import snn_bench
 from snn_bench.harness import suites
-from snn_bench.scoring.energy import load_profiles
 from snn_bench.run import _plan, build_parser, main
+from snn_bench.scoring.energy import load_profiles
 
 
 def test_list_names_every_env_agent_suite_budget_and_profile():

@@ -6,9 +6,6 @@ from pathlib import Path
 
 import pytest
 
-from snn_bench import leaderboard as leaderboard_cli
-from snn_bench import storage
-from snn_bench.boards import board_file as leaderboard
 from snn_bench.boards import paper_rows
 from snn_bench.harness import suites
 

@@ -10,6 +10,7 @@ import torch
 
 from snn_bench.harness import cell_runner, checkpoints, suites
 from snn_bench.harness import training as train
+from snn_bench.harness.cell_folder import CellFolder
 from snn_bench.storage import read_json
 
 
@@ -159,9 +160,9 @@ def test_run_cell_writes_every_file_and_scores_the_hexapod(tmp_path, one_thread)
 
 
 def test_pair_worlds_play_their_pairs_in_order():
-    import gymnasium as gym
+    from snn_bench.harness.evaluation_env import eval_env
 
-    env = train.EpisodeTerms(gym.make("SnnBench/MaplessNav-Test-v0"), pairs=True)
+    env = eval_env(_cell("ddpg-nav", env_id="SnnBench/MaplessNav-Test-v0", eval_pairs=True))
     pairs = []
     for seed in range(3):
         _, info = env.reset(seed=seed)
@@ -176,7 +177,7 @@ def test_progress_rate_follows_the_current_phase(tmp_path, monkeypatch):
     clock = {"now": 0.0}
     monkeypatch.setattr(train.time, "perf_counter", lambda: clock["now"])
     cell = _cell("ddpg-nav")
-    callback = train._Progress(tmp_path, {"episodes": 0, "curve": {"mean": []}}, cell)
+    callback = train._Progress(CellFolder(tmp_path), {"episodes": 0, "curve": {"mean": []}}, cell)
     callback.locals = {}
     steps = 0
     for rate in (1000, 10):
