@@ -1,9 +1,11 @@
-"""Repository layout, the one-way import rule and no import cycles.
+"""Repository layout, the one-way import rules and no import cycles.
 
 envs/ and agents/ never import the harness (``snn_bench`` modules other than
-``snn_bench.envs``/``snn_bench.agents``), and envs/ never imports agents/. No module of
-``snn_bench/``, ``envs/`` or ``agents/`` is part of an import cycle through module-level
-imports.
+``snn_bench.envs``/``snn_bench.agents``), and envs/ never imports agents/. Inside the harness
+the layers import only downward: ``snn_bench.scoring`` imports nothing of ``harness`` or
+``boards``; ``families`` nothing of ``harness``; ``harness`` nothing of ``boards``. No module of
+``snn_bench/``, ``envs/`` or ``agents/`` is part of an import cycle, counting every import
+statement, those inside functions too.
 """
 
 from __future__ import annotations
@@ -56,9 +58,9 @@ def _module_name(path: Path, root: Path, package: str) -> str:
 
 
 def _module_level_imports(path: Path, name: str, is_package: bool) -> list[tuple[str, str]]:
-    """``(module, imported name)`` of each import that runs when module ``name`` is imported:
-    statements at module level (inside ``if``/``try`` blocks too), not in functions or
-    classes; relative imports resolved."""
+    """``(module, imported name)`` of each import statement of module ``name``: at module
+    level (inside ``if``/``try`` blocks too) and inside functions and classes (an import a
+    function runs closes a cycle as surely as one at the top); relative imports resolved."""
     own = name.split(".") if is_package else name.split(".")[:-1]  # the containing package
     found: list[tuple[str, str]] = []
 
@@ -70,7 +72,7 @@ def _module_level_imports(path: Path, name: str, is_package: bool) -> list[tuple
                 base = own[: len(own) - node.level + 1] if node.level else []
                 module = ".".join([*base, *([node.module] if node.module else [])])
                 found.extend((module, alias.name) for alias in node.names)
-            elif not isinstance(node, ast.FunctionDef | ast.AsyncFunctionDef | ast.ClassDef):
+            else:
                 for field in ("body", "orelse", "finalbody", "handlers"):
                     visit(getattr(node, field, []))
 
@@ -79,8 +81,8 @@ def _module_level_imports(path: Path, name: str, is_package: bool) -> list[tuple
 
 
 def import_graph(folders: dict[Path, str]) -> dict[str, set[str]]:
-    """Module -> the modules of ``folders`` (source folder -> package) it imports at module
-    level. ``from M import x`` imports the module ``M.x`` if there is one, else ``M``; a
+    """Module -> the modules of ``folders`` (source folder -> package) it imports (anywhere in
+    it). ``from M import x`` imports the module ``M.x`` if there is one, else ``M``; a
     module's own ancestor packages (already being imported) are left out."""
     files = {
         _module_name(path, root, package): path
@@ -147,9 +149,11 @@ def test_the_cycle_check_catches_a_cycle(tmp_path):
     )
     (pkg / "c.py").write_text("from pkg import a\n")
     graph = import_graph({pkg: "pkg"})
-    assert graph["pkg.sub.b"] == {"pkg.c"}  # the function-level import does not count
+    assert graph["pkg.sub.b"] == {"pkg.c", "pkg.a"}  # the function-level import counts
     assert import_cycles(graph) == [["pkg.a", "pkg.c", "pkg.sub.b"]]
     (pkg / "c.py").write_text("import os\n")
+    assert import_cycles(import_graph({pkg: "pkg"})) == [["pkg.a", "pkg.sub.b"]]
+    (pkg / "sub" / "b.py").write_text("def f():\n    import os\n")
     assert import_cycles(import_graph({pkg: "pkg"})) == []
 
 
@@ -215,3 +219,31 @@ def test_make_without_prior_import():
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip().endswith("SnnBench/HalfCheetah-v0")
+
+
+LAYERS = {
+    "scoring": ("snn_bench.harness", "snn_bench.boards", "snn_bench.families"),
+    "families": ("snn_bench.harness",),
+    "harness": ("snn_bench.boards",),
+}
+"""Sub-package of ``snn_bench`` -> the packages it must never import (the layers above it)."""
+
+
+@pytest.mark.parametrize("layer", sorted(LAYERS))
+def test_harness_layers_import_only_downward(layer):
+    graph = import_graph({ROOT / folder: package for folder, package in PACKAGES.items()})
+    own = f"snn_bench.{layer}"
+    bad = [
+        f"{module} imports {target}"
+        for module, targets in graph.items()
+        if module == own or module.startswith(f"{own}.")
+        for target in targets
+        if target.startswith(LAYERS[layer])
+    ]
+    assert not bad, bad
+
+
+def test_the_old_render_leaderboard_circle_would_fail():
+    """render imported leaderboard at module level, leaderboard imported render in a function."""
+    graph = {"a.render": {"a.leaderboard"}, "a.leaderboard": {"a.render"}}
+    assert import_cycles(graph) == [["a.leaderboard", "a.render"]]
