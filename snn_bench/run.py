@@ -86,6 +86,17 @@ def build_parser(prog: str = "python -m snn_bench.run") -> argparse.ArgumentPars
         "folder) matches one of these shell patterns, e.g. '*alpha0.6-*td3-s0'",
     )
     what.add_argument("--resume", metavar="DIR", help="continue the run in DIR")
+    _where_options(parser)
+    parser.add_argument(
+        "--list",
+        action="store_true",
+        help="print environments, agents, suites, budgets and energy profiles",
+    )
+    return parser
+
+
+def _where_options(parser: argparse.ArgumentParser) -> None:
+    """The options of where cells run and where results go."""
     where = parser.add_argument_group("where it runs and writes")
     where.add_argument(
         "--workers", type=int, help="cells at once (default: number of cores over --threads)"
@@ -107,12 +118,6 @@ def build_parser(prog: str = "python -m snn_bench.run") -> argparse.ArgumentPars
         help="merge the results into leaderboards/<suite>.json, with the papers' published rows "
         "(which replace the file's)",
     )
-    parser.add_argument(
-        "--list",
-        action="store_true",
-        help="print environments, agents, suites, budgets and energy profiles",
-    )
-    return parser
 
 
 def list_everything() -> str:

@@ -159,3 +159,48 @@ def test_bad_input_from_the_command_line_is_one_line_without_traceback():
     lines = out.stderr.strip().splitlines()
     assert len(lines) == 1 and "unknown suite 'nope'" in lines[0], out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_run_folder_files_are_group_readable_under_umask_022(tmp_path):
+    """Every file the harness writes (the one atomic writer, :mod:`snn_bench.storage`) gets the
+    umask's mode, 0644 under umask 022, not mkstemp's 0600; a replaced file keeps its mode."""
+    import os
+    import stat
+
+    from snn_bench.harness.cell_folder import CellFolder
+    from snn_bench.storage import write_json
+
+    previous = os.umask(0o022)
+    try:
+        folder = CellFolder(tmp_path / "cell").create()
+        folder.write(folder.METRICS, {"a": 1})
+        folder.write_error("boom", None)
+        write_json(tmp_path / "run.json", {"cells": []})
+    finally:
+        os.umask(previous)
+    for path in (folder.file(folder.METRICS), folder.file(folder.ERROR), tmp_path / "run.json"):
+        assert stat.S_IMODE(path.stat().st_mode) == 0o644, path
+    os.chmod(tmp_path / "run.json", 0o640)
+    write_json(tmp_path / "run.json", {"cells": [1]})
+    assert stat.S_IMODE((tmp_path / "run.json").stat().st_mode) == 0o640
+    assert not list(tmp_path.glob(".*.tmp"))
+
+
+def test_negative_seeds_and_a_file_that_is_no_suite_exit_2_with_one_line(tmp_path, capsys):
+    assert main(["--seeds", "-1", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--seeds" in err and "-1" in err
+    assert main(["--config", "/etc/passwd", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "/etc/passwd" in err and "not a suite file" in err
+    assert not list(tmp_path.iterdir())
+
+
+def test_console_script_offers_the_same_verbs(capsys):
+    from snn_bench.cli import main as cli_main
+
+    assert cli_main(["--help"]) == 0
+    assert "leaderboard" in capsys.readouterr().out
+    assert cli_main(["nope"]) == 2
+    assert capsys.readouterr().err.count("\n") == 1
+    assert cli_main(["leaderboard", "validate", "/nonexistent.json"]) == 2
