@@ -94,7 +94,7 @@ class CheckedNetwork(nn.Module):
     It is resolved when set, against the parameters' device, and again on a call whose input
     is on another device type: ``"bf16"`` without bfloat16 matrix units computes in fp32 after
     one warning. (Resolving when set, not on the first call, keeps the layers as they are
-    inside an operation count, :class:`snn_bench.counting.OpCounter`.)
+    inside an operation count, :class:`snn_bench.scoring.counting.OpCounter`.)
 
     Subclasses define ``input_size``, ``layers`` (whose first ``nn.Linear`` gives the dtype)
     and :meth:`forward_batch`.

@@ -38,7 +38,7 @@ def policy_fn(
             mode). Published policies support only ``True``.
         network: for an SB3 model, the policy to run in place of ``model.policy`` with the
             model's normalisation (e.g. its 8-bit copy from
-            :func:`snn_bench.quantize.quantize_weights`); None: ``model.policy``.
+            :func:`snn_bench.scoring.quantize.quantize_weights`); None: ``model.policy``.
 
     Returns:
         A function of one raw observation returning one action, as ``model.predict`` returns

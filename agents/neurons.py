@@ -11,7 +11,7 @@ The recurrences run fused (:mod:`.kernels`): one compiled loop over time per lay
 hand-written backward pass through time that is bit-identical to autograd through the
 step-by-step definition below. Hyperparameters are constructor kwargs.
 
-Operation counting (``snn_bench.counting``) recognises these modules by their class
+Operation counting (``snn_bench.scoring.counting``) recognises these modules by their class
 attributes: ``is_spiking_neuron = True`` (every output element is one neuron update, every
 non-zero element one spike) and, for the readout, ``fires = False``.
 """

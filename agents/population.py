@@ -2,7 +2,7 @@
 
 After Tang et al., "Deep Reinforcement Learning with Population-Coded Spiking Neural Network
 for Continuous Control", CoRL 2020 (PopSAN). Both are small ``torch.nn.Module``s with learnable
-parameters; for operation counting (``snn_bench.counting``) they declare ``op_role``
+parameters; for operation counting (``snn_bench.scoring.counting``) they declare ``op_role``
 ``"encoder"``/``"decoder"``: on Loihi they ran on the x86 host, outside the spiking core.
 """
 

@@ -132,7 +132,7 @@ def set_layer_precision(layer: nn.Linear, precision: str) -> None:
 
     ``"bf16"`` shadows its ``forward`` with an instance attribute calling :func:`bf16_linear`
     (the layer stays an ``nn.Linear``: same type, parameters and state dict; called as a
-    module, so forward hooks and :class:`snn_bench.counting.OpCounter` see the same input);
+    module, so forward hooks and :class:`snn_bench.scoring.counting.OpCounter` see the same input);
     ``"fp32"`` removes it, leaving exactly ``nn.Linear.forward``.
     """
     if precision == "bf16":

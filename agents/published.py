@@ -62,7 +62,7 @@ DDPG (the SDDPG paper's baseline)
 Evaluation noise: the authors' Gazebo evaluation added Gaussian noise to the wheel commands
 (``action_rand`` 0.05 for SDDPG, 0.01 for DDPG); these policies do not, they act as the
 networks decide. The SDDPG input spikes are Bernoulli draws by definition (torch's global
-generator unless ``seed`` is given; :func:`snn_bench.evaluation.evaluate` seeds it).
+generator unless ``seed`` is given; :func:`snn_bench.scoring.evaluation.evaluate` seeds it).
 
 Safe loading: torch files are read with ``torch.load(..., weights_only=True)`` (tensors and
 plain containers only); pickles through :class:`NumpyUnpickler`, which admits numpy arrays,
@@ -306,7 +306,7 @@ class PublishedPolicy(nn.Module):
     ``state`` and ``episode_start`` exist for SB3's signature (these networks have no
     recurrent state), so ``stable_baselines3.common.evaluation.evaluate_policy`` takes a
     policy too. As a ``torch.nn.Module``, ``policy(obs_tensor)`` is the same map on a batch
-    tensor, and :class:`snn_bench.counting.OpCounter` can count it.
+    tensor, and :class:`snn_bench.scoring.counting.OpCounter` can count it.
 
     Attributes:
         actor: the network (:class:`.popsan.PopSanActor`, :class:`.sddpg.SddpgActor` or

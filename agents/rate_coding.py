@@ -28,11 +28,11 @@ which the actor learns — gets the straight-through estimate ``ds_t / dx' = 1``
 step (:func:`.kernels.bernoulli_spikes`, as PopSAN's stochastic encoder), times the
 normalisation's derivative; the spikes' values stay exactly 0 and 1.
 
-Operation counting (``snn_bench.counting``): the Bernoulli encoders and the rate decoder carry
-``op_role`` ``"encoder"``/``"decoder"`` (they run on the host, outside the spiking core, one
-operation per output element); :class:`LinearIFEncoder` is part of the spiking core (its
-``nn.Linear`` counts MACs — its input is real-valued — over all ``T`` steps, its IF neurons
-count updates and spikes).
+Operation counting (``snn_bench.scoring.counting``): the Bernoulli encoders and the rate
+decoder carry ``op_role`` ``"encoder"``/``"decoder"`` (they run on the host, outside the
+spiking core, one operation per output element); :class:`LinearIFEncoder` is part of the
+spiking core (its ``nn.Linear`` counts MACs — its input is real-valued — over all ``T`` steps,
+its IF neurons count updates and spikes).
 """
 
 from __future__ import annotations

@@ -12,8 +12,8 @@ from snn_bench.agents import make_model, policy_fn
 from snn_bench.agents.inference import PolicyFn
 from torch import nn
 
-from snn_bench.evaluation import evaluate
-from snn_bench.quantize import evaluate_quantized
+from snn_bench.scoring.evaluation import evaluate
+from snn_bench.scoring.quantize import evaluate_quantized
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 

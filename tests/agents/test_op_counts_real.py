@@ -1,6 +1,6 @@
 """Operation counts of the real spiking agents equal an independent count from recorded tensors.
 
-``snn_bench.counting.OpCounter`` observes ``PopSanActor``, ``SddpgActor`` and ``RateSNN``
+``snn_bench.scoring.counting.OpCounter`` observes ``PopSanActor``, ``SddpgActor`` and ``RateSNN``
 (Poisson and Linear+IF encoders), and an SB3 ``TD3`` ``popsan-td3`` model through
 ``model.predict``, while they run. In the same run, plain PyTorch forward hooks written here
 record every ``nn.Linear``'s input and every spiking neuron module's output, and the counts of
@@ -32,7 +32,7 @@ from snn_bench.agents import PopSanActor, RateSNN, SddpgActor, make_model
 from torch import nn
 
 import snn_bench  # noqa: F401  (registers SnnBench/*)
-from snn_bench.counting import OpCounter
+from snn_bench.scoring.counting import OpCounter
 
 BATCH = 4
 INFERENCES = 3

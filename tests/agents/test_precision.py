@@ -42,7 +42,7 @@ from snn_bench.agents.common import CheckedNetwork
 from snn_bench.agents.precision import bf16_linear, layer_precision, set_layer_precision
 from torch import nn
 
-from snn_bench.counting import OpCounter
+from snn_bench.scoring.counting import OpCounter
 
 U = 2.0**-8
 EPS32 = 2.0**-24

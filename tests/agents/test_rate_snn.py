@@ -20,7 +20,7 @@ from snn_bench.agents.policies.td3 import SpikingQCritic
 from snn_bench.agents.rate_snn import SIZES, TIMESTEPS
 from stable_baselines3 import A2C, TD3
 
-from snn_bench.counting import OpCounter
+from snn_bench.scoring.counting import OpCounter
 
 PENDULUM_LOW, PENDULUM_HIGH = [-1.0, -1.0, -8.0], [1.0, 1.0, 8.0]
 

@@ -16,7 +16,7 @@ from stable_baselines3 import DDPG
 from test_nir_export import _simulate
 
 import snn_bench  # noqa: F401  (registers the envs)
-from snn_bench.counting import OpCounter
+from snn_bench.scoring.counting import OpCounter
 
 NAV = "SnnBench/MaplessNav-Stage1-v0"
 

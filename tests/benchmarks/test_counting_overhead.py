@@ -24,7 +24,7 @@ from snn_bench.agents import PopSanActor
 from torch import nn
 
 import snn_bench  # noqa: F401  (registers SnnBench/*)
-from snn_bench.evaluation import evaluate
+from snn_bench.scoring.evaluation import evaluate
 
 TARGET = 1.2
 STEPS = 200  # one episode

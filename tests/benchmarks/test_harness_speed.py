@@ -1,8 +1,8 @@
 """Harness speed targets of ``quality.md``, each printed as a ratio (``extra_info``):
 
-- training overhead: a cell's env-steps/s in :func:`snn_bench.train.train` (chunked ``learn``,
-  checkpoints included, learning-curve evaluations excluded) >= 0.9 x the same SB3 model's plain
-  ``learn()``;
+- training overhead: a cell's env-steps/s in :func:`snn_bench.harness.training.train`
+  (chunked ``learn``, checkpoints included, learning-curve evaluations excluded) >= 0.9 x the
+  same SB3 model's plain ``learn()``;
 - scaling: 4 equal cells with 2 workers <= 0.6 x the wall time of 1 worker;
 - resume: a cell killed right after a checkpoint and resumed <= 1.05 x an uninterrupted one;
 - the default run (``python -m snn_bench.run``, the quick suite at its default budget)

@@ -20,10 +20,10 @@ from snn_bench.envs.navigation import (
 )
 
 import snn_bench
-from snn_bench import reference
+from snn_bench.harness import released
 
 BEAMS = np.radians(85.0 - 10.0 * np.arange(18))
-REFERENCE = reference.reference_dir() / "sddpg-navigation"
+REFERENCE = released.reference_dir() / "sddpg-navigation"
 REFERENCE_TEST_WORLD = REFERENCE / "worlds" / "sddpg-test.json"
 REFERENCE_STAGES = REFERENCE / "worlds" / "sddpg-training-stages.raw.json"
 

@@ -1,5 +1,5 @@
-"""The authors' released networks scored through the harness (``snn_bench.reference``), on the
-real files of the team's reference folder, and the skip when the files are missing."""
+"""The authors' released networks scored through the harness (``snn_bench.harness.released``),
+on the real files of the team's reference folder, and the skip when the files are missing."""
 
 from __future__ import annotations
 
