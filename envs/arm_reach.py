@@ -37,9 +37,11 @@ Description
     (up to 1 cm wider than their links) are drawn only. Self-collision is not modelled.
 
 Action Space
-    ``Box(-1, 1, (3,), float32)``: absolute targets of joints 1-3, mapped linearly to their
-    limits (-1 -> lower limit, +1 -> upper limit). Mis-shaped or non-finite actions raise
-    ``ValueError`` naming the env; finite out-of-range ones are clipped and counted.
+    ``Box(-1, 1, (3,), float32)`` (a ``UniformBox``: a ``Box`` whose ``sample()`` draws what
+    Gymnasium's would from the same seed, in a tenth of the time): absolute targets of joints
+    1-3, mapped linearly to their limits (-1 -> lower limit, +1 -> upper limit). Mis-shaped or
+    non-finite actions raise ``ValueError`` naming the env; finite out-of-range ones are
+    clipped and counted.
 
     ``motion="kinematic"`` (default): the arm moves along a straight line in joint space from
     its current pose to the target in ``path_substeps`` equal substeps; at each substep the arm
@@ -196,6 +198,9 @@ TABLE_URDF = ASSETS / "table.urdf"
 
 BASE_POSITION = (0.0, 0.0, 1.00)
 SHOULDER = (0.0, 0.0, 1.11)
+SHOULDER_Z = SHOULDER[2]
+UPPER_ARM = 0.35
+FOREARM_TO_EFFECTOR = 0.565
 POSITION_SCALE = 1.0
 TABLE_TOP_Z = 1.10
 TABLE_X = (0.10, 0.90)
@@ -207,6 +212,10 @@ EFFECTOR_LINK = 6
 GRAVITY = -9.81
 GOAL_BATCH = 16
 GOAL_MAX_DRAWS = 2000
+# Goal draws whose closed-form effector position (module doc, Geometry) lies more than this
+# outside the goal region are rejected without asking PyBullet; PyBullet's link frames agree
+# with the formula to about 1e-7 m, so no draw PyBullet would accept is ever rejected.
+FK_MARGIN = 1e-4
 CAMERA = {"target": (0.35, 0.0, 1.15), "distance": 2.0, "yaw": -130.0, "pitch": -25.0, "fov": 50.0}
 _NAME = "ArmReach"
 REWARDS = ("dense", "sparse")
@@ -216,6 +225,33 @@ MOTIONS = ("kinematic", "dynamic")
 def _positive(name: str, value, high: float = math.inf, *, high_open: bool = False) -> float:
     """``value`` as a float in ``(0, high]`` (or ``(0, high)``), else a ValueError naming it."""
     return check_number(name, value, 0.0, high, low_open=True, high_open=high_open, owner=_NAME)
+
+
+class UniformBox(spaces.Box):
+    """A bounded float :class:`gymnasium.spaces.Box` whose ``sample()`` is one uniform draw.
+
+    Gymnasium's ``Box.sample`` sorts the coordinates into bounded, half-bounded and unbounded
+    ones and draws each kind separately (about 30 us for 3 coordinates); for a Box bounded on
+    every side that comes down to ``np_random.uniform(low, high)`` cast to the dtype (the
+    draws of the other kinds are empty and consume no random numbers). NumPy's ``uniform``
+    with array bounds is ``low + (high - low) * random()`` element by element, after checks
+    that cost most of its time, so this computes that directly: the same samples from the same
+    seed, bit for bit, and the generator left in the same state (tested). Everything else is
+    ``Box``'s.
+    """
+
+    def __init__(self, low, high, shape=None, dtype=np.float32, seed=None):
+        super().__init__(low, high, shape, dtype, seed)
+        if self.dtype.kind != "f" or not self.is_bounded("both"):
+            raise ValueError(f"UniformBox must be bounded on every side and float, got {self}")
+        self._low64 = self.low.astype(np.float64)
+        self._span64 = self.high.astype(np.float64) - self._low64
+
+    def sample(self, mask: None = None, probability: None = None) -> np.ndarray:
+        if mask is not None or probability is not None:
+            return super().sample(mask, probability)
+        draw = self._low64 + self._span64 * self.np_random.random(self.shape)
+        return draw.astype(self.dtype)
 
 
 class ArmPhysics:
@@ -251,6 +287,7 @@ class ArmPhysics:
         self.target = p.createMultiBody(
             baseMass=0.0, baseVisualShapeIndex=visual, physicsClientId=client
         )
+        self.home_effector = self.effector_position()  # the arm is loaded at HOME
 
     @property
     def closed(self) -> bool:
@@ -271,11 +308,15 @@ class ArmPhysics:
         """Whether any arm link touches or penetrates the table (closest-point query)."""
         return bool(p.getClosestPoints(self.arm, self.table, 0.0, physicsClientId=self.client))
 
-    def sweep(self, start: tuple[float, ...], end: tuple[float, ...], substeps: int) -> bool:
+    def sweep(
+        self, start: tuple[float, ...], end: tuple[float, ...], substeps: int, end_known_clear=False
+    ) -> bool:
         """Move joints 1-3 from ``start`` to ``end`` in ``substeps`` checked kinematic substeps.
 
         Returns True if the whole path is clear (the arm is then at ``end`` exactly), False at
-        the first substep that touches the table (the arm is left there).
+        the first substep that touches the table (the arm is left there). With
+        ``end_known_clear`` the caller has already found ``end`` itself clear of the table, so
+        the last substep only places the arm there.
         """
         reset, closest = p.resetJointStatesMultiDof, p.getClosestPoints
         arm, table, client = self.arm, self.table, self.client
@@ -289,6 +330,8 @@ class ArmPhysics:
                 f = k / substeps
                 pose = [[a0 + f * d0], [a1 + f * d1], [a2 + f * d2]]
             reset(arm, joints, pose, physicsClientId=client)
+            if k == substeps and end_known_clear:
+                break
             if closest(arm, table, 0.0, physicsClientId=client):
                 return False
         return True
@@ -460,6 +503,9 @@ class ArmReachEnv(gym.Env):
         joint_low, joint_high = self._physics.joint_low, self._physics.joint_high
         self._act_low = joint_low[:COMMANDED].copy()
         self._act_half = 0.5 * (joint_high[:COMMANDED] - joint_low[:COMMANDED])
+        self._act_map = tuple(zip(self._act_low.tolist(), self._act_half.tolist(), strict=True))
+        self._goal_low = self._act_low
+        self._goal_span = (self._act_low + 2.0 * self._act_half) - self._act_low
         self._joint_low, self._joint_high = joint_low, joint_high
         reach = np.full(3, POSITION_SCALE)
         if self.normalize_obs:
@@ -474,7 +520,7 @@ class ArmReachEnv(gym.Env):
         self.observation_space = spaces.Box(
             obs_low.astype(np.float32), obs_high.astype(np.float32), dtype=np.float32
         )
-        self.action_space = spaces.Box(-1.0, 1.0, shape=(COMMANDED,), dtype=np.float32)
+        self.action_space = UniformBox(-1.0, 1.0, shape=(COMMANDED,), dtype=np.float32)
 
         self._q: tuple[float, ...] = HOME
         self._qd: tuple[float, ...] = HOME
@@ -543,7 +589,7 @@ class ArmReachEnv(gym.Env):
         physics.place(HOME[:COMMANDED])
         physics.place_target(self._goal)
         self._tries = 0
-        self._ee = physics.effector_position()
+        self._ee = physics.home_effector
         info = {
             "is_success": False,
             "distance_to_goal": math.dist(self._ee, self._goal),
@@ -553,22 +599,41 @@ class ArmReachEnv(gym.Env):
         return self._observation(), info
 
     def _sample_goal(self) -> tuple[tuple[float, float, float], tuple[float, float, float]]:
-        """A random reachable goal (see Starting State); leaves the arm anywhere."""
+        """A random reachable goal (see Starting State); leaves the arm anywhere.
+
+        Draws come in batches of ``GOAL_BATCH`` from ``np_random`` (``uniform(low, high)``,
+        computed as :class:`UniformBox` does) and are tried in order. A draw whose closed-form
+        effector position lies more than ``FK_MARGIN`` outside the goal region is skipped
+        without a PyBullet call; the rest are placed and checked in PyBullet (its effector
+        position is the goal): in the region, not touching the table, and a clear path.
+        """
         physics = self._physics
         margin = self._physics_kwargs["cylinder_radius"]
         x_lo, x_hi = TABLE_X[0] + margin, TABLE_X[1] - margin
         y_lo, y_hi = TABLE_Y[0] + margin, TABLE_Y[1] - margin
         z_lo, z_hi = (TABLE_TOP_Z + h for h in self.goal_height_range)
-        low, high = self._act_low, self._act_low + 2.0 * self._act_half
+        fx_lo, fx_hi = x_lo - FK_MARGIN, x_hi + FK_MARGIN  # the closed-form prefilter's box
+        fy_lo, fy_hi = y_lo - FK_MARGIN, y_hi + FK_MARGIN
+        fz_lo, fz_hi = z_lo - FK_MARGIN, z_hi + FK_MARGIN
+        low, span = self._goal_low, self._goal_span
+        home, cos, sin = HOME[:COMMANDED], math.cos, math.sin
         for _ in range(GOAL_MAX_DRAWS // GOAL_BATCH):
-            for q in self.np_random.uniform(low, high, size=(GOAL_BATCH, COMMANDED)).tolist():
+            draws = low + span * self.np_random.random((GOAL_BATCH, COMMANDED))
+            for q in draws.tolist():
+                q1, q2, q3 = q
+                z = SHOULDER_Z + UPPER_ARM * cos(q2) + FOREARM_TO_EFFECTOR * cos(q3 - q2)
+                if not fz_lo <= z <= fz_hi:
+                    continue
+                r = UPPER_ARM * sin(-q2) + FOREARM_TO_EFFECTOR * sin(q3 - q2)
+                if not (fx_lo <= r * cos(q1) <= fx_hi and fy_lo <= r * sin(q1) <= fy_hi):
+                    continue
                 physics.place(q)
                 x, y, z = physics.effector_position()
                 if not (x_lo <= x <= x_hi and y_lo <= y <= y_hi and z_lo <= z <= z_hi):
                     continue
                 if physics.touches_table():
                     continue
-                if physics.sweep(HOME[:COMMANDED], tuple(q), self.path_substeps):
+                if physics.sweep(home, q, self.path_substeps, end_known_clear=True):
                     return tuple(q), (x, y, z)
         raise RuntimeError(
             f"no reachable goal found in {GOAL_MAX_DRAWS} draws; goal_height_range "
@@ -577,7 +642,9 @@ class ArmReachEnv(gym.Env):
 
     def step(self, action):
         clipped, n_clipped = validate_action(env_name(self), action, self.action_space)
-        target = (self._act_low + (clipped.astype(np.float64) + 1.0) * self._act_half).tolist()
+        # low + (a + 1) * half in float64, element by element (as the NumPy expression would)
+        pairs = zip(clipped.tolist(), self._act_map, strict=True)
+        target = [lo + (a + 1.0) * half for a, (lo, half) in pairs]
         if self.motion == "kinematic":
             clear, unstable = self._reach_kinematic(target), False
         else:

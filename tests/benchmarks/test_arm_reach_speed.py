@@ -13,6 +13,18 @@ action validation, rewards, observation, info, ``gym.make``'s wrappers and a goa
 reset. ``pytest tests/benchmarks --benchmark-only`` shows both, in the group ``arm-reach``, per
 round of the same number of reaches; ``test_arm_reach_speed`` records the ratio in
 ``extra_info``.
+
+``test_arm_reach_user_path_speed`` times the env as a user runs it: ``gym.make``, then
+``env.step(env.action_space.sample())`` with ``env.reset()`` whenever an episode ends (after 8
+reaches unless one succeeds), beside the bare loop of the same actions. It holds the same
+targets: the spec's 5,000 reaches/s is of the reach as a user gets it, and the action draw and
+the goal draw at each reset are part of that (the bare loop has neither). As
+``shared/spec/quality.md`` decides, where only the absolute figure fails because the bare loop
+itself runs below its reference 12,000 reaches/s on the CPU at hand, the ratio decides.
+Measured on an AMD EPYC (Zen 3, AVX2 only), other processes paused, 2026-12-20: user path
+7.8k reaches/s, 0.55 x the bare loop's 14.1k (4.9-5.2k, 0.34-0.35 x before the action space
+sampled directly, the goal draw skipped draws by closed-form kinematics and the reset stopped
+re-reading the start pose).
 """
 
 from __future__ import annotations
@@ -26,10 +38,11 @@ from snn_bench.envs.arm_reach import ARM_URDF, BASE_POSITION, TABLE_URDF
 
 REACHES = 2000
 SMOKE_REACHES = 40
+BARE_REFERENCE_REACHES_PER_S = 12000
 REPEATS = 5
 SUBSTEPS = 8
 TARGET_REACHES_PER_S = 5000
-TARGET_RATIO = TARGET_REACHES_PER_S / 12000
+TARGET_RATIO = TARGET_REACHES_PER_S / BARE_REFERENCE_REACHES_PER_S
 LOW = np.array([-np.pi / 2, -np.pi / 2, 0.0])
 HIGH = np.array([np.pi / 2, 0.0, np.pi])
 
@@ -139,3 +152,55 @@ def test_arm_reach_speed(benchmark):
     if not benchmark.disabled:
         assert env_rate >= TARGET_REACHES_PER_S, benchmark.extra_info
         assert ratio >= TARGET_RATIO, benchmark.extra_info
+
+
+def _user_loop(env: gym.Env, n: int) -> int:
+    """``n`` reaches as a user makes them: sampled actions, a reset at every episode's end;
+    returns the number of resets."""
+    env.reset(seed=0)
+    env.action_space.seed(0)
+    resets = 0
+    for _ in range(n):
+        _, _, terminated, truncated, _ = env.step(env.action_space.sample())
+        if terminated or truncated:
+            env.reset()
+            resets += 1
+    return resets
+
+
+def test_arm_reach_user_path_speed(benchmark):
+    """Targets, as ``test_arm_reach_speed``'s, for ``gym.make`` + ``action_space.sample()`` +
+    a reset at each episode's end: >= 5,000 reaches/s (unless the bare loop itself runs below
+    its 12,000 reference here) and >= 0.42 x the bare loop of the same actions."""
+    n = SMOKE_REACHES if benchmark.disabled else REACHES
+    env = gym.make("SnnBench/ArmReachDense-v0")
+    benchmark.group = "arm-reach"
+    resets = benchmark.pedantic(_user_loop, args=(env, n), rounds=REPEATS, warmup_rounds=1)
+
+    drawn = gym.make("SnnBench/ArmReachDense-v0").action_space
+    drawn.seed(0)
+    targets = _targets(np.array([drawn.sample() for _ in range(n)]))  # the user's actions
+    loop = BareReachLoop()
+    user_times, bare_times = [], []
+    for _ in range(1 if benchmark.disabled else REPEATS):
+        user_times.append(_seconds(_user_loop, env, n))
+        bare_times.append(_seconds(loop.run, targets))
+    loop.close()
+    env.close()
+    user_rate, bare_rate = n / min(user_times), n / min(bare_times)
+    ratio = user_rate / bare_rate
+    bare_slow = bare_rate < BARE_REFERENCE_REACHES_PER_S
+    benchmark.extra_info.update(
+        reaches_per_round=n,
+        resets_per_round=resets,
+        user_reaches_per_s=round(user_rate),
+        bare_reaches_per_s=round(bare_rate),
+        ratio_user_to_bare=round(ratio, 3),
+        target_ratio=round(TARGET_RATIO, 3),
+        target_reaches_per_s=TARGET_REACHES_PER_S,
+        absolute_target_waived_bare_loop_slower=bare_slow and user_rate < TARGET_REACHES_PER_S,
+    )
+    assert 0 < resets < n
+    if not benchmark.disabled:
+        assert ratio >= TARGET_RATIO, benchmark.extra_info
+        assert bare_slow or user_rate >= TARGET_REACHES_PER_S, benchmark.extra_info

@@ -19,7 +19,17 @@ import imageio.v3 as iio
 import numpy as np
 import pybullet as p
 import pytest
-from snn_bench.envs.arm_reach import ArmReachEnv, ProximityCurriculum
+from gymnasium.utils import seeding
+from snn_bench.envs.arm_reach import (
+    GOAL_BATCH,
+    GOAL_MAX_DRAWS,
+    TABLE_TOP_Z,
+    TABLE_X,
+    TABLE_Y,
+    ArmReachEnv,
+    ProximityCurriculum,
+    UniformBox,
+)
 
 IDS = ("SnnBench/ArmReachDense-v0", "SnnBench/ArmReachSparse-v0")
 SHOULDER_Z = 1.11
@@ -265,6 +275,89 @@ def test_episodes_last_tries_per_episode_reaches():
             assert not terminated
         assert truncated and lefts == list(range(tries - 1, -1, -1))
         env.close()
+
+
+def _reference_goal(env, rng: np.random.Generator) -> tuple[tuple, tuple]:
+    """The goal draw as the module doc states it, every draw asked of PyBullet: uniform joint
+    1-3 angles in batches of ``GOAL_BATCH``, the first whose PyBullet effector position lies in
+    the region, that does not touch the table and whose path from the start pose is clear in
+    ``path_substeps`` checked substeps (each placed, then queried)."""
+    unwrapped, physics = env.unwrapped, env.unwrapped.physics
+    margin = 0.03  # the default cylinder_radius
+    x_lo, x_hi = TABLE_X[0] + margin, TABLE_X[1] - margin
+    y_lo, y_hi = TABLE_Y[0] + margin, TABLE_Y[1] - margin
+    z_lo, z_hi = (TABLE_TOP_Z + h for h in unwrapped.goal_height_range)
+    low, high = physics.joint_low[:3], physics.joint_high[:3]
+    n = unwrapped.path_substeps
+    for _ in range(GOAL_MAX_DRAWS // GOAL_BATCH):
+        for q in rng.uniform(low, high, size=(GOAL_BATCH, 3)).tolist():
+            physics.place(q)
+            x, y, z = physics.effector_position()
+            if not (x_lo <= x <= x_hi and y_lo <= y <= y_hi and z_lo <= z <= z_hi):
+                continue
+            clear = True
+            for k in range(1, n + 1):
+                physics.place([k / n * a for a in q] if k < n else q)
+                if physics.touches_table():
+                    clear = False
+                    break
+            if clear:
+                return tuple(q), (x, y, z)
+    raise AssertionError("no goal")
+
+
+@pytest.mark.parametrize(
+    "kwargs", [{}, {"goal_height_range": (0.0, 0.06)}, {"path_substeps": 3}, {"path_substeps": 1}]
+)
+def test_goal_draws_are_the_reference_draws(kwargs):
+    """The env skips draws by the closed-form kinematics and does not re-query the goal pose in
+    its sweep; its goals must be exactly those of the plain draw, seed by seed."""
+    env, referee = _make(**kwargs), _make(**kwargs)
+    for seed in range(60):
+        env.reset(seed=seed)
+        rng, _ = seeding.np_random(seed)
+        goal_q, goal = _reference_goal(referee, rng)
+        assert env.unwrapped.goal_joint_angles == goal_q
+        assert env.unwrapped.goal == goal
+        assert env.unwrapped.np_random.bit_generator.state == rng.bit_generator.state
+    env.close()
+    referee.close()
+
+
+def test_reset_reports_the_start_pose_it_reads():
+    env = _make(normalize_obs=False)
+    for seed in range(5):
+        obs, info = env.reset(seed=seed)
+        effector = env.unwrapped.effector_position()
+        assert tuple(obs[:3].tolist()) == tuple(np.float32(effector).tolist())
+        assert info["distance_to_goal"] == math.dist(effector, env.unwrapped.goal)
+    env.close()
+
+
+def test_action_space_samples_like_gymnasium_box():
+    box, ours = gym.spaces.Box(-1.0, 1.0, (3,), np.float32), _make().action_space
+    assert isinstance(ours, UniformBox) and isinstance(ours, gym.spaces.Box)
+    assert ours == box and repr(ours) == repr(box)
+    for space in (
+        UniformBox(-1.0, 1.0, (3,), np.float32),
+        UniformBox(np.array([-2.0, 0.0]), np.array([3.0, 1e-3]), dtype=np.float64),
+        UniformBox(-1.0, 1.0, (2, 4), np.float32),
+    ):
+        twin = gym.spaces.Box(space.low, space.high, space.shape, space.dtype)
+        space.seed(11)
+        twin.seed(11)
+        for _ in range(500):
+            a, b = space.sample(), twin.sample()
+            assert a.dtype == b.dtype and a.shape == b.shape
+            np.testing.assert_array_equal(a, b)
+        assert space.np_random.bit_generator.state == twin.np_random.bit_generator.state
+        assert pickle.loads(pickle.dumps(space)).sample().shape == space.shape
+    with pytest.raises(gym.error.Error, match="mask"):
+        ours.sample(mask=np.ones(3))
+    with pytest.raises(ValueError, match="bounded"):
+        UniformBox(-np.inf, 1.0, (3,))
+    with pytest.raises(ValueError, match="float"):
+        UniformBox(0, 5, (3,), np.int64)
 
 
 def test_two_envs_never_share_pybullet_state():
