@@ -5,7 +5,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 INSTALL = 'pip install torch==2.13.0 -e ".[dev,ray]"'
 SETUP = f"python3.11 -m venv .venv && . .venv/bin/activate && {INSTALL}"
-TEST = "pytest --benchmark-disable"
+TEST = "pytest --benchmark-disable -n auto --dist worksteal"
 
 
 def test_ci_runs_the_readme_test_command():
