@@ -21,3 +21,40 @@ def one_thread():
     torch.set_num_threads(1)
     yield
     torch.set_num_threads(threads)
+
+
+# The fields of the cell ``make_cell`` builds unless told otherwise: a short MaplessNav cell.
+CELL = {
+    "suite": "test",
+    "env_id": "SnnBench/MaplessNav-Stage1-v0",
+    "env_kwargs": {},
+    "agent": "ddpg-nav",
+    "agent_overrides": {},
+    "seed": 3,
+    "budget": "smoke",
+    "steps": 400,
+    "eval_episodes": 2,
+    "eval_interval": 200,
+    "eval_curve_episodes": 1,
+    "checkpoint_every": 100,
+}
+
+
+@pytest.fixture
+def make_cell():
+    """The tests' one cell factory: ``make_cell(agent, env_id, **fields)`` is the
+    :class:`snn_bench.harness.suites.Cell` of ``CELL`` with those fields changed; its label is
+    its agent unless ``label`` is given. ``make_cell(**cell.to_dict(), seed=1)`` is a copy of
+    ``cell`` with one field changed."""
+    from snn_bench.harness import suites
+
+    def make(agent: str | None = None, env_id: str | None = None, **fields) -> suites.Cell:
+        if agent is not None:
+            fields["agent"] = agent
+        if env_id is not None:
+            fields["env_id"] = env_id
+        data = {**CELL, **fields}
+        data.setdefault("label", data["agent"])
+        return suites.Cell.from_dict(data)
+
+    return make

@@ -26,35 +26,31 @@ import pytest
 import torch
 from snn_bench.agents import make_model
 
-from snn_bench.harness import backends, checkpoints, suites
+from snn_bench.harness import backends, checkpoints
 from snn_bench.harness import training as train
 
-
-def _cell(steps: int, checkpoint_every: int, seed: int = 0) -> suites.Cell:
-    return suites.Cell(
-        suite="bench",
-        env_id="SnnBench/MaplessNav-Stage1-v0",
-        env_kwargs={},
-        agent="ddpg-nav",
-        label="ddpg-nav",
-        agent_overrides={"learning_starts": 100},
-        seed=seed,
-        budget="bench",
-        steps=steps,
-        eval_episodes=1,
-        eval_interval=10**9,
-        eval_curve_episodes=1,
-        checkpoint_every=checkpoint_every,
-    )
+# The benchmarks' cell (``make_cell``, tests/conftest.py) beside its steps, checkpoint
+# interval and seed: a DDPG on the first navigation stage, learning-curve evaluations off.
+BENCH = {
+    "suite": "bench",
+    "agent": "ddpg-nav",
+    "env_id": "SnnBench/MaplessNav-Stage1-v0",
+    "agent_overrides": {"learning_starts": 100},
+    "seed": 0,
+    "budget": "bench",
+    "eval_episodes": 1,
+    "eval_interval": 10**9,
+    "eval_curve_episodes": 1,
+}
 
 
 def _size(benchmark, full: int, smoke: int) -> int:
     return smoke if benchmark.disabled else full
 
 
-def test_training_overhead(benchmark, tmp_path, one_thread):
+def test_training_overhead(benchmark, tmp_path, one_thread, make_cell):
     steps = _size(benchmark, 1500, 300)
-    cell = _cell(steps, checkpoint_every=steps // 4)
+    cell = make_cell(**BENCH, steps=steps, checkpoint_every=steps // 4)
 
     def harness() -> float:
         folder = tmp_path / f"h{time.perf_counter_ns()}"
@@ -82,13 +78,16 @@ def test_training_overhead(benchmark, tmp_path, one_thread):
         assert ratio >= 0.9
 
 
-def test_two_workers_scale(benchmark, tmp_path):
+def test_two_workers_scale(benchmark, tmp_path, make_cell):
     steps = _size(benchmark, 1500, 150)
     walls = {}
 
     def run(workers: int) -> None:
         jobs = [
-            (_cell(steps, steps, seed=i).to_dict(), str(tmp_path / f"w{workers}-{i}"))
+            (
+                make_cell(**{**BENCH, "seed": i}, steps=steps, checkpoint_every=steps).to_dict(),
+                str(tmp_path / f"w{workers}-{i}"),
+            )
             for i in range(4)
         ]
         start = time.perf_counter()
@@ -112,9 +111,9 @@ class _Killed(Exception):
     pass
 
 
-def test_resume_costs_little(benchmark, tmp_path, monkeypatch, one_thread):
+def test_resume_costs_little(benchmark, tmp_path, monkeypatch, one_thread, make_cell):
     steps = _size(benchmark, 1500, 300)
-    cell = _cell(steps, checkpoint_every=steps // 4)
+    cell = make_cell(**BENCH, steps=steps, checkpoint_every=steps // 4)
     save = checkpoints.save
     walls = {"whole": [], "resumed": []}
 

@@ -147,11 +147,6 @@ def test_parse_kwargs_reads_yaml_values_and_refuses_bad_items():
         suites.parse_kwargs(["a=[1,"], "--env-kwargs")
 
 
-def _cell(**changes) -> suites.Cell:
-    base = suites.expand(suites.load_suite("quick"), suites.get_budget("smoke"))[0]
-    return suites.Cell.from_dict({**base.to_dict(), **changes})
-
-
 @pytest.mark.parametrize(
     ("changes", "match"),
     [
@@ -162,9 +157,11 @@ def _cell(**changes) -> suites.Cell:
         ({"agent_overrides": {"learning_rat": 1.0}}, "learning_rat"),
     ],
 )
-def test_check_cells_names_the_bad_value(changes, match):
+def test_check_cells_names_the_bad_value(changes, match, make_cell):
+    """The quick suite's first cell with one bad field."""
+    base = suites.expand(suites.load_suite("quick"), suites.get_budget("smoke"))[0]
     with pytest.raises(suites.ConfigError, match=match):
-        suites.check_cells([_cell(**changes)])
+        suites.check_cells([make_cell(**{**base.to_dict(), **changes})])
 
 
 CONFIGS = sorted((Path(__file__).parents[2] / "leaderboards" / "configs").glob("*.yaml"))

@@ -8,29 +8,10 @@ import numpy as np
 import pytest
 import torch
 
-from snn_bench.harness import cell_runner, checkpoints, suites
+from snn_bench.harness import cell_runner, checkpoints
 from snn_bench.harness import training as train
 from snn_bench.harness.cell_folder import CellFolder
 from snn_bench.storage import read_json
-
-
-def _cell(agent: str, env_id: str = "SnnBench/MaplessNav-Stage1-v0", **changes) -> suites.Cell:
-    base = {
-        "suite": "test",
-        "env_id": env_id,
-        "env_kwargs": {},
-        "agent": agent,
-        "label": agent,
-        "agent_overrides": {},
-        "seed": 3,
-        "budget": "smoke",
-        "steps": 400,
-        "eval_episodes": 2,
-        "eval_interval": 200,
-        "eval_curve_episodes": 1,
-        "checkpoint_every": 100,
-    }
-    return suites.Cell.from_dict({**base, **changes})
 
 
 class _Killed(Exception):
@@ -49,27 +30,31 @@ def _monitor_rows(folder) -> list[list[str]]:
     return rows
 
 
+# The fields of each case's cell (``make_cell``'s, tests/conftest.py).
 CASES = {
-    "sddpg (off-policy, spiking, stochastic input)": _cell(
-        "sddpg", agent_overrides={"learning_starts": 50}
-    ),
-    "popsan-td3 (VecNormalize, policy delay)": _cell(
-        "popsan-td3",
-        env_id="SnnBench/Hopper-v0",
-        agent_overrides={"learning_starts": 50, "batch_size": 32},
-    ),
-    "ppo (on-policy rollouts, 2 envs)": _cell(
-        "ppo",
-        agent_overrides={"n_envs": 2, "n_steps": 50, "batch_size": 50, "n_epochs": 2},
-    ),
+    "sddpg (off-policy, spiking, stochastic input)": {
+        "agent": "sddpg",
+        "agent_overrides": {"learning_starts": 50},
+    },
+    "popsan-td3 (VecNormalize, policy delay)": {
+        "agent": "popsan-td3",
+        "env_id": "SnnBench/Hopper-v0",
+        "agent_overrides": {"learning_starts": 50, "batch_size": 32},
+    },
+    "ppo (on-policy rollouts, 2 envs)": {
+        "agent": "ppo",
+        "agent_overrides": {"n_envs": 2, "n_steps": 50, "batch_size": 50, "n_epochs": 2},
+    },
 }
 
 
 @pytest.mark.parametrize("name", sorted(CASES))
-def test_resumed_cell_equals_an_uninterrupted_one(name, tmp_path, monkeypatch, one_thread):
+def test_resumed_cell_equals_an_uninterrupted_one(
+    name, tmp_path, monkeypatch, one_thread, make_cell
+):
     """Weights, learning curve, monitor rows and step count after a kill at the second
     checkpoint and a resume equal those of an uninterrupted run of the same cell."""
-    cell = CASES[name]
+    cell = make_cell(**CASES[name])
     whole, whole_state = train.train(cell, tmp_path / "whole")
     save = checkpoints.save
     calls = []
@@ -95,8 +80,8 @@ def test_resumed_cell_equals_an_uninterrupted_one(name, tmp_path, monkeypatch, o
         np.testing.assert_array_equal(a[key], b[key], err_msg=key)
 
 
-def test_on_policy_steps_round_up_to_whole_rollouts(tmp_path, one_thread):
-    cell = _cell(
+def test_on_policy_steps_round_up_to_whole_rollouts(tmp_path, one_thread, make_cell):
+    cell = make_cell(
         "ppo",
         steps=130,
         checkpoint_every=60,
@@ -108,16 +93,18 @@ def test_on_policy_steps_round_up_to_whole_rollouts(tmp_path, one_thread):
     assert len(state["curve"]["steps"]) == 1  # the final evaluation only
 
 
-def test_max_episodes_stops_training(tmp_path, one_thread):
-    cell = _cell("ddpg-nav", steps=5000, max_episodes=2, eval_interval=5000, checkpoint_every=5000)
+def test_max_episodes_stops_training(tmp_path, one_thread, make_cell):
+    cell = make_cell(
+        "ddpg-nav", steps=5000, max_episodes=2, eval_interval=5000, checkpoint_every=5000
+    )
     model, state = train.train(cell, tmp_path)
     assert state["episodes"] == 2
     assert model.num_timesteps < 5000
     assert state["curve"]["steps"] == [state["steps"]]
 
 
-def test_run_cell_writes_every_file_and_scores_the_hexapod(tmp_path, one_thread):
-    cell = _cell(
+def test_run_cell_writes_every_file_and_scores_the_hexapod(tmp_path, one_thread, make_cell):
+    cell = make_cell(
         "popsan-ppo",
         env_id="SnnBench/Hexapod-v0",
         env_kwargs={"alpha": 0.8},
@@ -159,10 +146,10 @@ def test_run_cell_writes_every_file_and_scores_the_hexapod(tmp_path, one_thread)
     assert metrics["peak_rss_mb"] > 0 and metrics["train_steps_per_s"] > 0
 
 
-def test_pair_worlds_play_their_pairs_in_order():
+def test_pair_worlds_play_their_pairs_in_order(make_cell):
     from snn_bench.harness.evaluation_env import eval_env
 
-    env = eval_env(_cell("ddpg-nav", env_id="SnnBench/MaplessNav-Test-v0", eval_pairs=True))
+    env = eval_env(make_cell("ddpg-nav", env_id="SnnBench/MaplessNav-Test-v0", eval_pairs=True))
     pairs = []
     for seed in range(3):
         _, info = env.reset(seed=seed)
@@ -170,13 +157,13 @@ def test_pair_worlds_play_their_pairs_in_order():
     assert pairs == [0, 1, 2]
 
 
-def test_progress_rate_follows_the_current_phase(tmp_path, monkeypatch):
+def test_progress_rate_follows_the_current_phase(tmp_path, monkeypatch, make_cell):
     """``progress.json``'s steps/s is the rate over the last ``RATE_WINDOW_S`` seconds: after a
     fast phase (1,000 steps/s for 60 s) and a slow one (10 steps/s for 60 s) it reads 10, not
     the cell's average (505), so the ETA shown follows the learning phase."""
     clock = {"now": 0.0}
     monkeypatch.setattr(train.time, "perf_counter", lambda: clock["now"])
-    cell = _cell("ddpg-nav")
+    cell = make_cell("ddpg-nav")
     callback = train._Progress(CellFolder(tmp_path), {"episodes": 0, "curve": {"mean": []}}, cell)
     callback.locals = {}
     steps = 0
