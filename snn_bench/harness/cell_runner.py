@@ -28,7 +28,9 @@ import torch
 from ..agents import AGENTS, export_nir, save_model
 from ..families import family_of
 from ..scoring.evaluation import evaluate
+from ..scoring.metrics import REWARD, SUCCESS_RATE
 from ..scoring.policies import Scored
+from ..scoring.quantize import evaluate_quantized
 from ..scoring.traces import trace
 from .cell_folder import CellFolder
 from .cells import Cell
@@ -151,16 +153,19 @@ def score(cell: Cell, scored: Scored, folder: CellFolder) -> dict[str, Any]:
         result.update(family.scores(env.episodes[: cell.eval_episodes], result))
     finally:
         env.close()
-    if scored.act_8bit is not None:
-        env = eval_env(cell)
-        try:
-            quantized = evaluate(env, scored.act_8bit, cell.eval_episodes, seed)
-        finally:
-            env.close()
+    if scored.quantizable is not None:
+        low = evaluate_quantized(
+            lambda: eval_env(cell),
+            scored.quantizable,
+            cell.eval_episodes,
+            seed,
+            act=scored.act_with,
+            full_precision=result,
+        )
         result["quantized_8bit"] = {
-            "reward": quantized["reward"],
-            "success_rate": quantized["success_rate"],
-            "reward_change": quantized["reward"]["mean"] - result["reward"]["mean"],
+            REWARD: low["quantized"][REWARD],
+            SUCCESS_RATE: low["quantized"][SUCCESS_RATE],
+            "reward_change": low["reward_change"],
         }
     if scored.spiking is not None:
         try:

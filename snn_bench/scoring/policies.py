@@ -15,7 +15,6 @@ import torch
 from stable_baselines3.common.base_class import BaseAlgorithm
 
 from ..agents import PopSanActor, RateSNN, SddpgActor, policy_fn
-from .quantize import quantize_weights
 
 SPIKING_NETWORKS = (PopSanActor, SddpgActor, RateSNN)
 """The spiking actors scoring recognises (8-bit evaluation, NIR export, traces)."""
@@ -29,14 +28,18 @@ class Scored:
         act: one raw observation -> one action (:func:`snn_bench.agents.policy_fn`).
         counted: the network whose operations are counted during the evaluation.
         spiking: the spiking actor (PopSAN, SDDPG or rate SNN), None for a DNN.
-        act_8bit: ``act`` with the spiking core's weights quantised to 8 bits (spiking only).
+        quantizable: the network whose spiking-core weights the 8-bit evaluation quantises
+            (:func:`snn_bench.scoring.quantize.evaluate_quantized`); None for a DNN.
+        act_with: ``act_with(network, obs)``: ``act`` with ``network`` (e.g. the 8-bit copy
+            of ``quantizable``) in its place, the same input transformation applied.
         normalize: the observation as the network's input sees it (for the trace).
     """
 
     act: Callable[[np.ndarray], np.ndarray]
     counted: torch.nn.Module
     spiking: torch.nn.Module | None
-    act_8bit: Callable[[np.ndarray], np.ndarray] | None
+    quantizable: torch.nn.Module | None
+    act_with: Callable[[torch.nn.Module, np.ndarray], np.ndarray]
     normalize: Callable[[np.ndarray], np.ndarray]
 
     @classmethod
@@ -44,12 +47,12 @@ class Scored:
         """A trained SB3 model (its ``VecNormalize`` applied by ``policy_fn``)."""
         network = spiking_module(model.policy)
         normalizer = model.get_vec_normalize_env()
-        low = quantize_weights(model.policy) if network is not None else None
         return cls(
             act=policy_fn(model),
             counted=model.policy,
             spiking=network,
-            act_8bit=policy_fn(model, network=low) if low is not None else None,
+            quantizable=model.policy if network is not None else None,
+            act_with=lambda policy, obs: policy_fn(model, network=policy)(obs),
             normalize=normalizer.normalize_obs if normalizer is not None else _identity,
         )
 
@@ -61,7 +64,8 @@ class Scored:
             act=policy_fn(policy),
             counted=policy,
             spiking=network,
-            act_8bit=policy_fn(quantize_weights(policy)) if network is not None else None,
+            quantizable=policy if network is not None else None,
+            act_with=lambda released, obs: policy_fn(released)(obs),
             normalize=_identity,
         )
 

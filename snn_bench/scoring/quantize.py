@@ -3,11 +3,12 @@
 The SDDPG and PopSAN authors deployed their actors to Loihi with low-precision weights after
 layer-wise rescaling (Tang et al., IROS 2020; Tang et al., CoRL 2020). :func:`quantize_weights`
 emulates that on a deep copy: every weight tensor of the spiking core (the connection layers
-of :func:`snn_bench.counting.core_connection_layers`, i.e. not the encoder/decoder, which run on
-the host in full precision) gets its own symmetric scale ``s = max|W| / (2**(bits-1) - 1)`` and
-is replaced by ``round(W / s) * s`` (integers in ``[-(2**(bits-1) - 1), 2**(bits-1) - 1]``, kept
-as floats: fake quantisation). Biases are left in full precision. :func:`evaluate_quantized`
-scores the copy next to the original on the same seeded episodes.
+of :func:`snn_bench.scoring.counting.core_connection_layers`, i.e. not the encoder/decoder,
+which run on the host in full precision) gets its own symmetric scale
+``s = max|W| / (2**(bits-1) - 1)`` and is replaced by ``round(W / s) * s`` (integers in
+``[-(2**(bits-1) - 1), 2**(bits-1) - 1]``, kept as floats: fake quantisation). Biases are left
+in full precision. :func:`evaluate_quantized` scores the copy next to the original on the same
+seeded episodes.
 """
 
 from __future__ import annotations
@@ -67,17 +68,20 @@ def evaluate_quantized(
     seed: int = 0,
     act: Callable[[nn.Module, np.ndarray], np.ndarray] = _forward_action,
     bits: int = 8,
+    full_precision: dict | None = None,
 ) -> dict:
     """Evaluate ``actor`` in full precision and with ``bits``-bit weights, on the same episodes.
 
     Args:
         make_env: builds a fresh env (called once per evaluation; the envs are closed).
         actor: the network to quantise (e.g. a PopSAN actor, or an SB3 ``model.policy``).
-        episodes, seed: as :func:`snn_bench.evaluation.evaluate`.
+        episodes, seed: as :func:`snn_bench.scoring.evaluation.evaluate`.
         act: ``act(network, obs) -> action``; default: ``network(obs[None])[0]`` as numpy. For
             an SB3 model's ``model.policy``, :func:`snn_bench.agents.policy_fn` with the
             model's normalisation: ``lambda policy, obs: policy_fn(model, network=policy)(obs)``.
         bits: weight precision.
+        full_precision: the full-precision evaluation of these episodes if it was already
+            made (e.g. with its operations counted); it is then not run again.
 
     Returns:
         ``{"bits", "full_precision", "quantized", "reward_change", "success_rate_change"}``:
@@ -85,8 +89,10 @@ def evaluate_quantized(
         and the change of success rate (None where the env defines no success).
     """
     quantized = quantize_weights(actor, bits)
-    results = {}
+    results = {} if full_precision is None else {"full_precision": full_precision}
     for key, network in (("full_precision", actor), ("quantized", quantized)):
+        if key in results:
+            continue
         env = make_env()
         try:
             results[key] = evaluate(env, lambda obs, n=network: act(n, obs), episodes, seed)

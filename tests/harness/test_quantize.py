@@ -52,19 +52,39 @@ def test_quantize_weights_per_layer_on_a_copy():
         quantize_weights(model, bits=1)
 
 
+def _pendulum() -> gym.Env:
+    return gym.make("Pendulum-v1", max_episode_steps=40)
+
+
+def _act(network, obs):
+    with torch.no_grad():
+        return 2.0 * network(torch.as_tensor(obs)[None])[0].numpy()
+
+
 def test_evaluate_quantized_reports_both_precisions():
-    def make_env():
-        return gym.make("Pendulum-v1", max_episode_steps=40)
-
     model = actor()
-
-    def act(network, obs):
-        with torch.no_grad():
-            return 2.0 * network(torch.as_tensor(obs)[None])[0].numpy()
-
-    result = evaluate_quantized(make_env, model, episodes=2, seed=5, act=act)
+    result = evaluate_quantized(_pendulum, model, episodes=2, seed=5, act=_act)
     full, low = result["full_precision"], result["quantized"]
     assert result["bits"] == 8 and result["success_rate_change"] is None
     assert result["reward_change"] == pytest.approx(low["reward"]["mean"] - full["reward"]["mean"])
     assert full["reward"]["returns"] != low["reward"]["returns"]  # the weights did change
     assert abs(result["reward_change"]) < 0.05 * abs(full["reward"]["mean"])
+
+
+def test_evaluate_quantized_reuses_a_full_precision_evaluation_it_is_given():
+    """The harness passes its counted full-precision evaluation: only the 8-bit one runs, on
+    the same episodes, and the change is measured against the one given."""
+    made = []
+
+    def make_env():
+        made.append(1)
+        return _pendulum()
+
+    model = actor()
+    whole = evaluate_quantized(make_env, model, episodes=2, seed=5, act=_act)
+    made.clear()
+    given = whole["full_precision"]
+    reused = evaluate_quantized(make_env, model, episodes=2, seed=5, act=_act, full_precision=given)
+    assert len(made) == 1 and reused["full_precision"] is given
+    assert reused["quantized"] == whole["quantized"]
+    assert reused["reward_change"] == whole["reward_change"]
