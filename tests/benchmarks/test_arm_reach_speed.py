@@ -122,6 +122,34 @@ def test_bare_pybullet_reach_speed(benchmark):
     assert 0 < crossed < n
 
 
+def _best_rates(n: int, side: tuple, targets: list, repeats: int) -> tuple[float, float]:
+    """Reaches/s of ``side`` (a function and its arguments, ``n`` reaches) and of a fresh
+    :class:`BareReachLoop` over ``targets``, each the best of ``repeats`` interleaved rounds."""
+    loop = BareReachLoop()
+    side_times, bare_times = [], []
+    for _ in range(repeats):
+        side_times.append(_seconds(*side))
+        bare_times.append(_seconds(loop.run, targets))
+    loop.close()
+    return n / min(side_times), n / min(bare_times)
+
+
+def _record(benchmark, n: int, side: str, side_rate: float, bare_rate: float) -> float:
+    """Record both rates, their ratio and the targets in ``extra_info``; return the ratio."""
+    ratio = side_rate / bare_rate
+    benchmark.extra_info.update(
+        {
+            "reaches_per_round": n,
+            f"{side}_reaches_per_s": round(side_rate),
+            "bare_reaches_per_s": round(bare_rate),
+            f"ratio_{side}_to_bare": round(ratio, 3),
+            "target_ratio": round(TARGET_RATIO, 3),
+            "target_reaches_per_s": TARGET_REACHES_PER_S,
+        }
+    )
+    return ratio
+
+
 def test_arm_reach_speed(benchmark):
     """Targets: env reaches/s >= 5,000, and >= 0.42 x the bare loop's (5,000 vs about 12,000
     reaches/s)."""
@@ -131,24 +159,10 @@ def test_arm_reach_speed(benchmark):
     benchmark.group = "arm-reach"
     benchmark.pedantic(_env_loop, args=(env, actions), rounds=REPEATS, warmup_rounds=1)
 
-    loop = BareReachLoop()
-    targets = _targets(actions)
-    env_times, bare_times = [], []
-    for _ in range(1 if benchmark.disabled else REPEATS):
-        env_times.append(_seconds(_env_loop, env, actions))
-        bare_times.append(_seconds(loop.run, targets))
-    loop.close()
+    repeats = 1 if benchmark.disabled else REPEATS
+    env_rate, bare_rate = _best_rates(n, (_env_loop, env, actions), _targets(actions), repeats)
     env.close()
-    env_rate, bare_rate = n / min(env_times), n / min(bare_times)
-    ratio = env_rate / bare_rate
-    benchmark.extra_info.update(
-        reaches_per_round=n,
-        env_reaches_per_s=round(env_rate),
-        bare_reaches_per_s=round(bare_rate),
-        ratio_env_to_bare=round(ratio, 3),
-        target_ratio=round(TARGET_RATIO, 3),
-        target_reaches_per_s=TARGET_REACHES_PER_S,
-    )
+    ratio = _record(benchmark, n, "env", env_rate, bare_rate)
     if not benchmark.disabled:
         assert env_rate >= TARGET_REACHES_PER_S, benchmark.extra_info
         assert ratio >= TARGET_RATIO, benchmark.extra_info
@@ -180,24 +194,13 @@ def test_arm_reach_user_path_speed(benchmark):
     drawn = gym.make("SnnBench/ArmReachDense-v0").action_space
     drawn.seed(0)
     targets = _targets(np.array([drawn.sample() for _ in range(n)]))  # the user's actions
-    loop = BareReachLoop()
-    user_times, bare_times = [], []
-    for _ in range(1 if benchmark.disabled else REPEATS):
-        user_times.append(_seconds(_user_loop, env, n))
-        bare_times.append(_seconds(loop.run, targets))
-    loop.close()
+    repeats = 1 if benchmark.disabled else REPEATS
+    user_rate, bare_rate = _best_rates(n, (_user_loop, env, n), targets, repeats)
     env.close()
-    user_rate, bare_rate = n / min(user_times), n / min(bare_times)
-    ratio = user_rate / bare_rate
+    ratio = _record(benchmark, n, "user", user_rate, bare_rate)
     bare_slow = bare_rate < BARE_REFERENCE_REACHES_PER_S
     benchmark.extra_info.update(
-        reaches_per_round=n,
         resets_per_round=resets,
-        user_reaches_per_s=round(user_rate),
-        bare_reaches_per_s=round(bare_rate),
-        ratio_user_to_bare=round(ratio, 3),
-        target_ratio=round(TARGET_RATIO, 3),
-        target_reaches_per_s=TARGET_REACHES_PER_S,
         absolute_target_waived_bare_loop_slower=bare_slow and user_rate < TARGET_REACHES_PER_S,
     )
     assert 0 < resets < n
