@@ -353,13 +353,14 @@ class HexapodReadout(WalkerReadout):
         self._bind_torso(model, data)
         toe_names = [f"force_toe_{leg}" for leg in LEGS]
         toe_names += [f"torque_toe_{leg}" for leg in TOE_TORQUE_ORDER]
-        self._velocimeter = data.sensordata[span(sensor_addresses(model, ["velocimeter"]), _OWNER)]
+        velocimeter = span(sensor_addresses(model, ["velocimeter"]), _OWNER)
+        self._velocimeter = data.sensordata[velocimeter]
         sensors = kernels.SENSORDATA
         parts = (
             (kernels.QPOS, span([int(model.jnt_qposadr[j]) for j in hinge_ids], _OWNER), 0),
             (kernels.QVEL, span(dofs, _OWNER), 0),
             (kernels.ACT, slice(0, model.na), 0),
-            (sensors, span(sensor_addresses(model, ["velocimeter"]), _OWNER), 0),
+            (sensors, velocimeter, 0),
             (kernels.XMAT, slice(8, 9), 0),
             (sensors, span(sensor_addresses(model, ["imu_accel", "imu_gyro"]), _OWNER), 0),
             (sensors, span(sensor_addresses(model, toe_names), _OWNER), 1),
@@ -414,9 +415,9 @@ class HexapodReadout(WalkerReadout):
     def read_step(self) -> tuple[np.ndarray, bool]:
         """``(observation, blew_up)`` after a step's physics; unless it blew up, :attr:`out`
         holds the step's forward progress from :attr:`start`, uprightness, power (W), the
-        paper's CoT energy over :data:`PAPER_COT_SCALE` (module docstring, Cost of Transport)
-        and ``sum ctrl^2``
-        (:func:`._walking_kernels.read_step`, which also clears the bad-state warnings)."""
+        paper's CoT energy before its :data:`PAPER_COT_SCALE` (module docstring, Cost of
+        Transport) and ``sum ctrl^2`` (:func:`._walking_kernels.read_step`, which also clears
+        the bad-state warnings)."""
         obs = np.empty(OBS_SIZE, dtype=np.float32)
         return obs, kernels.read_step(*self._step_args, obs, self.out)
 
