@@ -4,10 +4,12 @@ A hexapod step after the physics needs a dozen small reads of ``MjData`` (the ob
 parts, the blow-up check, the torso pose, power, the paper's CoT energy, the energy penalty's
 ``sum ctrl^2``). As NumPy calls each costs a microsecond or more on the cold cache the physics
 leaves, about a quarter of the step; here they are two compiled loops, one before the physics
-(:func:`set_ctrl`) and one after (:func:`read_step`). They compute exactly what the NumPy
-expressions in their docstrings compute (numba compiles without fast-math; the same float64
-operations in the same order, then one cast to float32 for the observation), which
-``tests/envs/test_hexapod.py`` checks against those expressions and a recorded rollout.
+(:func:`set_ctrl`) and one after (:func:`read_step`). They compute what the NumPy
+expressions in their docstrings compute (numba compiles without fast-math): the observation
+gather and the action clip bit for bit, the sums (summed in order, where NumPy's ``dot`` may
+not) to float64 rounding. ``tests/envs/test_walking_kernels.py`` checks each against its
+expression, ``tests/envs/test_hexapod.py`` the whole step against the authors' reading and a
+recorded rollout.
 
 The observation is gathered by a *plan*: an ``int64`` array of rows ``(source, start, length,
 arcsinh)``, each copying ``length`` values from ``start`` of one of the sources ``QPOS``,
