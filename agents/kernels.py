@@ -28,7 +28,8 @@ Public entry points (autograd-aware; gradients flow to the inputs):
   ``v -= th s``, straight-through gradient ``ds/dv = 1``.
 * :func:`bernoulli_spikes` — ``s_t ~ Bernoulli(a)`` for each step, straight-through ``ds/da = 1``.
 * :func:`gaussian_field` — PopSAN's receptive fields ``exp(-0.5 ((o - mean) / std)^2)``, the
-  torch expression's operations and gradients in one compiled loop around ``torch.exp``.
+  torch expression's operations and gradients in one compiled loop around ``torch.exp``
+  (0 where the exponent is below :data:`LOWEST_EXPONENT`, at the edge of the normal range).
 
 Spike products (not bit-exact; within float32 rounding, see their docstrings):
 
@@ -310,9 +311,11 @@ def _regular_backward_nb(gs, p, ga):  # p = (threshold,)
 
 
 @njit(cache=True, nogil=True)
-def _gauss_exponent_nb(obs, mean, std, p, q):  # p = (-0.5,); mean, std, q flat per sample
-    """``q = -0.5 * ((obs[:, :, None] - mean) / std) ** 2`` with torch's operations."""
-    mhalf = p[0]
+def _gauss_exponent_nb(obs, mean, std, p, q, keep):  # p = (-0.5, lowest); mean, std flat
+    """``q = -0.5 * ((obs[:, :, None] - mean) / std) ** 2`` with torch's operations, raised to
+    ``lowest`` where it is below (``keep`` 0 there, 1 elsewhere); ``q``, ``keep`` flat per
+    sample."""
+    mhalf, lowest = p[0], p[1]
     n_obs = obs.shape[1]
     pop = mean.shape[0] // n_obs
     for b in range(obs.shape[0]):
@@ -320,7 +323,9 @@ def _gauss_exponent_nb(obs, mean, std, p, q):  # p = (-0.5,); mean, std, q flat 
             o = obs[b, i]
             for k in range(i * pop, (i + 1) * pop):
                 z = (o - mean[k]) / std[k]
-                q[b, k] = (z * z) * mhalf
+                qk = (z * z) * mhalf
+                q[b, k] = max(qk, lowest)
+                keep[b, k] = qk >= lowest
 
 
 @njit(cache=True, nogil=True)
@@ -647,20 +652,30 @@ class _BernoulliSpikes(torch.autograd.Function):
         return ga, None, None
 
 
+LOWEST_EXPONENT = {torch.float32: -87.0, torch.float64: -708.0}
+"""Below these exponents :func:`gaussian_field` returns 0 (``exp(-87)`` = 1.6e-38 is near
+float32's smallest normal number, 1.2e-38; ``exp(-708)`` = 3.3e-308 float64's); any other
+dtype: no limit."""
+
+
 def _gauss_torch(obs: torch.Tensor, mean: torch.Tensor, std: torch.Tensor) -> torch.Tensor:
-    return torch.exp(-0.5 * ((obs.unsqueeze(-1) - mean) / std) ** 2)
+    q = -0.5 * ((obs.unsqueeze(-1) - mean) / std) ** 2
+    lowest = LOWEST_EXPONENT.get(q.dtype)
+    return torch.exp(q) if lowest is None else torch.exp(q.clamp(min=lowest)) * (q >= lowest)
 
 
 def _gauss_forward(obs, mean, std):
     q = torch.empty((obs.shape[0], *mean.shape), dtype=obs.dtype)
+    keep = torch.empty_like(q)
     _gauss_exponent_nb(
         obs.detach().numpy(),
         mean.detach().view(-1).numpy(),
         std.detach().view(-1).numpy(),
-        _constants(obs, -0.5),
+        _constants(obs, -0.5, LOWEST_EXPONENT[obs.dtype]),
         q.view(obs.shape[0], -1).numpy(),
+        keep.view(obs.shape[0], -1).numpy(),
     )
-    return q.exp_()
+    return q.exp_().mul_(keep)
 
 
 class _Gauss(torch.autograd.Function):
@@ -797,9 +812,12 @@ def gaussian_field(
     obs: torch.Tensor, mean: torch.Tensor, std: torch.Tensor, backend: str = "auto"
 ) -> torch.Tensor:
     """Receptive-field activations ``exp(-0.5 * ((obs[:, :, None] - mean) / std) ** 2)``,
-    ``[batch, O, P]`` for ``obs`` ``[batch, O]`` and ``mean``, ``std`` ``[O, P]``: the same
-    floating-point operations and gradients as that torch expression, with fewer kernel
-    launches (one compiled loop around ``torch.exp``)."""
+    ``[batch, O, P]`` for ``obs`` ``[batch, O]`` and ``mean``, ``std`` ``[O, P]``, 0 where the
+    exponent is below :data:`LOWEST_EXPONENT` (such an activation never makes a spike, and the
+    CPU computes an ``exp`` whose result is subnormal or underflows several times slower: 1.0
+    vs 0.29 ms for ``[256, 112, 10]`` hexapod activations on a 2-core AMD EPYC, 11 % of them
+    below). Elsewhere the same floating-point operations and gradients as that torch
+    expression, with fewer kernel launches (one compiled loop around ``torch.exp``)."""
     tensors = (obs, mean, std)
     if not all(_use_numba(t, backend) for t in tensors) or len({t.dtype for t in tensors}) > 1:
         return _gauss_torch(obs, mean, std)

@@ -58,6 +58,21 @@ def test_encoder_layout_is_observation_major_and_regular():
     assert spikes.view(-1).tolist() == [0.0, 1.0, 0.0, 1.0]
 
 
+@pytest.mark.parametrize("dtype", [torch.float32, torch.float64])
+@pytest.mark.parametrize("backend", ["numba", "torch"])
+def test_receptive_fields_are_zero_below_the_lowest_exponent(dtype, backend):
+    edge = (-2 * kernels.LOWEST_EXPONENT[dtype]) ** 0.5  # -0.5 z^2 = the lowest exponent
+    z = torch.tensor([1.0, edge - 0.01, edge + 0.01, edge + 5.0], dtype=dtype)
+    mean = (-z).view(1, 4).requires_grad_(True)
+    obs, std = torch.zeros(1, 1, dtype=dtype), torch.ones(1, 4, dtype=dtype)
+    a = kernels.gaussian_field(obs, mean, std, backend)
+    exact = torch.exp(-0.5 * ((obs.unsqueeze(-1) - mean) / std) ** 2).detach()
+    assert torch.equal(a.detach()[0, 0, :2], exact[0, 0, :2])
+    assert (a.detach()[0, 0, :2] > 0).all() and (a.detach()[0, 0, 2:] == 0).all()
+    (grad,) = torch.autograd.grad(a.sum(), mean)
+    assert torch.isfinite(grad).all() and (grad[0, :2] != 0).all() and (grad[0, 2:] == 0).all()
+
+
 def test_stochastic_encoder_rate_and_gradient():
     torch.manual_seed(0)
     enc = PopulationEncoder(1, pop=1, timesteps=4000, spikes="stochastic")
