@@ -27,6 +27,9 @@ class PopulationEncoder(nn.Module):
 
         A_ij = exp(-0.5 * ((o_i - mean_ij) / std_ij)^2)
 
+    (0 where the exponent is below :data:`.kernels.LOWEST_EXPONENT`, -87 in float32: such an
+    activation never makes a spike, and the CPU's ``exp`` is several times slower there).
+
     Spike trains over ``T = timesteps`` steps, either ``"deterministic"`` (regular spikes; the
     PopSAN default)::
 

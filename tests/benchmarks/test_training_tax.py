@@ -30,17 +30,17 @@ import torch
 from snn_bench.agents.registry import agent_spec
 
 KNOWN_MISSES = {
-    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.34-0.37 x sac's env-steps/s on "
-    "the hexapod (target 0.45; 0.24-0.29 x before the spike products and fused Adam), 2-core "
-    "AMD EPYC with AVX2 only (no AVX512-BF16, no AMX), shared and loaded, 2026-12-20. Not a "
-    "ceiling: quiet, the gradient step is 57.4 ms against sac's 19.0 (PopSAN 36 ms of it), "
-    "while PopSAN's unavoidable work (products of the non-zero inputs, dense input gradients of "
-    "layers 2-3: 331 M MACs at this core's 44 GMAC/s) plus its neuron loops is about 13 ms, a "
-    "ceiling near 0.59 x (profile in tests/benchmarks/README.md)",
-    "td3-halfcheetah": "known miss: popsan-td3 in fp32 measured 0.55-0.65 x td3's env-steps/s "
-    "on HalfCheetah (target 0.65; 0.51-0.56 x before), same machine: at batch 100 PopSAN's "
-    "time is mostly per-call work (kernels, encoder, LIF loops), which the spike products "
-    "barely shorten (actor forward + backward 7.3 -> 6.8 ms)",
+    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.32-0.34 x sac's env-steps/s on "
+    "the hexapod with other processes paused (target 0.45; 0.24-0.29 x before the spike "
+    "products and fused Adam), 2-core AMD EPYC with AVX2 only (no AVX512-BF16, no AMX), "
+    "2026-12-20. Not a ceiling: PopSAN's spike sums, weight gradients and dense input "
+    "gradients take about 19 ms of its 33-38 ms per gradient step (sac's whole step: 17-19 "
+    "ms), which alone would allow about 0.5 x; the LIF loops, the encoder, the spikes' indices "
+    "and per-call work take the rest (tests/benchmarks/README.md)",
+    "td3-halfcheetah": "known miss: popsan-td3 in fp32 measured 0.54-0.63 x td3's env-steps/s "
+    "on HalfCheetah with other processes paused (target 0.65; 0.51-0.56 x before), same "
+    "machine: at batch 100 PopSAN's time is mostly per-call work (kernels, encoder, LIF "
+    "loops), which the spike products barely shorten (actor forward + backward 7.3 -> 6.8 ms)",
 }
 """Known-missed targets by case: expected to fail (strictly) when benchmarks run."""
 
