@@ -58,6 +58,27 @@ def check_sizes(sizes: Iterable[int], name: str, who: str) -> tuple[int, ...]:
     return sizes
 
 
+OBSERVE = "observe"
+"""The attribute by which an instance ``forward`` that only watches its module (an operation
+counter's, :class:`snn_bench.scoring.counting.OpCounter`) offers ``observe(args, output)``:
+what it does on a call, without running the module, given the call's arguments and output.
+Such a forward names the forward it calls as ``wraps``. A network that computes its modules in
+one fused pass may then skip their calls and hand each observer what the call would have seen
+(:func:`.small_batch.pre_tanh`)."""
+
+
+def unobserved_forward(module: nn.Module) -> object | None:
+    """``module``'s instance ``forward`` under an observer (:data:`OBSERVE`), or the instance
+    ``forward`` itself if it is none; None if it has none (or only an observer of the class's
+    ``forward``)."""
+    forward = module.__dict__.get("forward")
+    if forward is not None and callable(getattr(forward, OBSERVE, None)):
+        forward = getattr(forward, "wraps", None)
+        if getattr(forward, "__self__", None) is module:  # the class's bound forward
+            return None if getattr(forward, "__func__", None) is type(module).forward else forward
+    return forward
+
+
 def run_layers(
     spikes: torch.Tensor, layers: Iterable[nn.Linear], neurons: Iterable[nn.Module]
 ) -> torch.Tensor:

@@ -28,6 +28,12 @@ dense path within float32 rounding (a spike differs only where a membrane potent
 within that rounding of the threshold; tested in ``tests/agents/test_spike_products.py``).
 In float64 and off the CPU the layers multiply densely and the result is bit-for-bit the
 step-by-step definition (tested in ``tests/agents/test_time_batching.py``).
+
+A few observations without a graph (an agent choosing its next action: fewer than
+:data:`.kernels.SPIKE_MIN_ROWS` rows over all steps, float32 on the CPU, nothing observing any
+module but an operation counter) run as :func:`.small_batch.pre_tanh`: the whole actor in one
+compiled loop, within float32 rounding of the module path, the counter handed what each module
+would have seen (tested in ``tests/agents/test_small_batch.py``).
 """
 
 from __future__ import annotations
@@ -40,8 +46,8 @@ import torch
 from torch import nn
 from torch.nn.modules.module import _global_forward_hooks, _global_forward_pre_hooks
 
-from . import kernels
-from .common import CheckedNetwork, check_sizes, run_layers
+from . import kernels, small_batch
+from .common import CheckedNetwork, check_sizes, run_layers, unobserved_forward
 from .neurons import CurrentLIF
 from .population import PopulationDecoder, PopulationEncoder
 from .precision import layer_precision
@@ -137,6 +143,9 @@ class PopSanActor(CheckedNetwork):
 
     def pre_tanh_batch(self, obs: torch.Tensor) -> torch.Tensor:
         """:meth:`pre_tanh` of a batch ``[batch, obs_dim]`` (no validation)."""
+        if self._small_batch_inference(obs):
+            modules = (self.encoder, self.layers, self.neurons, self.decoder)
+            return small_batch.pre_tanh(obs, *modules, self.timesteps)
         if not self._encoder_gradient_by_time_weights(obs):
             return self.decoder(run_layers(self.encoder(obs), self.layers, self.neurons))
         first = self.layers[0]
@@ -162,6 +171,43 @@ class PopSanActor(CheckedNetwork):
             and "forward" not in enc.__dict__
             and not (enc._forward_hooks or enc._forward_pre_hooks)
             and not (_global_forward_hooks or _global_forward_pre_hooks)
+        )
+
+    def _small_batch_inference(self, obs: torch.Tensor) -> bool:
+        """Whether this call runs as :func:`.small_batch.pre_tanh` (its module docstring): no
+        graph (grad mode off, or nothing requires a gradient), float32 on the CPU, fewer than
+        :data:`.kernels.SPIKE_MIN_ROWS` rows over all steps, the deterministic encoder, and
+        every module of its exact class, with no hook (its own or global) and no instance
+        ``forward`` but the fp32 layers' :class:`SpikeInputForward`, each possibly under an
+        observer (:data:`.common.OBSERVE`)."""
+        if obs.shape[0] * self.timesteps >= kernels.SPIKE_MIN_ROWS or obs.dtype != torch.float32:
+            return False
+        if obs.device.type != "cpu" or _global_forward_hooks or _global_forward_pre_hooks:
+            return False
+        if torch.is_grad_enabled() and (
+            obs.requires_grad or any(p.requires_grad for p in self.parameters())
+        ):
+            return False
+        enc, dec, layers, neurons = self.encoder, self.decoder, self.layers, self.neurons
+        if not (type(enc) is PopulationEncoder and type(dec) is PopulationDecoder):
+            return False
+        for layer in layers:
+            forward = unobserved_forward(layer)
+            if not (
+                type(layer) is nn.Linear
+                and type(forward) is SpikeInputForward
+                and forward.layer is layer
+                and layer.bias is not None
+                and layer.weight.dtype == layer.bias.dtype == torch.float32
+            ):
+                return False
+        plain = (self, enc, dec, layers, neurons, *neurons)
+        return (
+            enc.spikes == "deterministic"
+            and enc.mean.dtype == enc.std.dtype == dec.weight.dtype == dec.bias.dtype == obs.dtype
+            and all(type(n) is CurrentLIF for n in neurons)
+            and all(unobserved_forward(m) is None for m in plain)
+            and not any(m._forward_hooks or m._forward_pre_hooks for m in (*plain, *layers))
         )
 
     def _set_layer_precision(self, precision: str) -> None:

@@ -224,9 +224,13 @@ class OpCounter:
     an instance-level ``forward`` the module had before is put back. This is a forward hook in
     all but name: PyTorch's own hook dispatch (``register_forward_pre_hook``) costs about 3 us
     per call on a CPU, this about 0.1 us, which is what keeps a counted evaluation within 1.2x
-    of an uncounted one. The wrapper sees exactly the arguments ``forward`` gets (after any
-    torch pre-hooks of the user's) and runs whether the module is called as ``module(x)`` or
-    ``module.forward(x)``. Do not copy or pickle the model inside the block.
+    of an uncounted one. Each wrapper also offers its counting alone as ``observe(args,
+    output)`` and the forward it calls as ``wraps`` (:data:`snn_bench.agents.common.OBSERVE`),
+    so that a network that computes its modules in one fused pass can be counted without
+    running them one by one (PopSAN at small batches). The wrapper sees exactly the arguments
+    ``forward`` gets (after any torch pre-hooks of the user's) and runs whether the module is
+    called as ``module(x)`` or ``module.forward(x)``. Do not copy or pickle the model inside
+    the block.
 
     Raises:
         ValueError: the model has no connection layer and no spiking neuron module, holds
@@ -305,19 +309,26 @@ class OpCounter:
             count(args[0] if args else kwargs["input"])
             return forward(*args, **kwargs)
 
+        counted_forward.observe = lambda args, output: count(args[0])
+        counted_forward.wraps = forward
         self._install(module, counted_forward)
 
     def _count_output(self, module: nn.Module, count: Callable, with_args: bool = False) -> None:
         forward = module.forward
 
-        def counted_forward(*args, **kwargs):
-            output = forward(*args, **kwargs)
+        def observe(args: tuple, output) -> None:
             if with_args:
                 count(module, args, output)
             else:
                 count(module, output)
+
+        def counted_forward(*args, **kwargs):
+            output = forward(*args, **kwargs)
+            observe(args, output)
             return output
 
+        counted_forward.observe = observe
+        counted_forward.wraps = forward
         self._install(module, counted_forward)
 
     # Counting. A float32/float64 CPU tensor is counted through a zero-copy NumPy view, by one

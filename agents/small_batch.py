@@ -1,0 +1,186 @@
+"""PopSAN's forward pass for a few observations without a graph, in one compiled loop.
+
+An agent choosing its next action runs its actor at batch 1. There, the arithmetic of
+:class:`.popsan.PopSanActor` is small (``PopSanActor(17, 6)``: about 0.1 M additions of weights
+over the spikes of ``T = 5`` steps), and the time went to the forty-odd tensor operations and
+kernel calls around it: 415 us against 55-75 us for a same-size MLP, on a 2-core AMD EPYC
+(AVX2). :func:`pre_tanh` runs the whole actor (receptive fields, regular spikes, every
+``Linear -> CurrentLIF`` pair, the decoder) per sample and per step in one numba function.
+
+The arithmetic is the modules' own, operation for operation, in float32: the encoder's
+exponent and :data:`.kernels.LOWEST_EXPONENT`, its regular spikes, each layer's current as
+``bias`` plus the weights of the inputs that spiked, the LIF update of
+:func:`.kernels.lif_sequence`, the decoder's rates and weighted sums. Two things round
+differently from the batched path: a current adds its terms in another order than the matrix
+product (within float32 rounding, as :func:`.kernels.spike_linear`), and ``exp`` is the C
+library's, not torch's (both within an ulp or so). A spike can therefore differ only where a
+potential lies within that rounding of its threshold.
+
+Which calls take this path is :meth:`.popsan.PopSanActor.pre_tanh_batch`'s choice (no graph,
+float32 on the CPU, fewer than :data:`.kernels.SPIKE_MIN_ROWS` rows over all steps, no hook on
+any module and no instance ``forward`` but an observer's, :data:`.common.OBSERVE`). An
+operation counter's observers get the spikes the modules would have passed: a counted
+evaluation takes this path too.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import torch
+from numba import njit
+from torch import nn
+
+from .common import OBSERVE
+from .kernels import LOWEST_EXPONENT
+
+
+@njit(cache=True, nogil=True)
+def _forward_nb(
+    obs, mean, std, enc, n_steps, weights, biases, lif, dec_w, dec_b, out, enc_out, spikes_out
+):
+    """``out[b]`` = the decoder output of sample ``b`` of ``obs`` ``[B, O]``; ``enc_out``
+    ``[T, B, O * P]`` and each of ``spikes_out`` ``[T, B, N]`` get the encoder's and each
+    layer's spikes.
+
+    ``mean``, ``std``: the receptive fields, flat ``[O * P]``; ``enc`` = (-0.5, lowest
+    exponent, threshold, ``n_steps``); ``weights``, ``biases``: each layer's ``[N, K]`` weight
+    and ``[N]`` bias; ``lif`` ``[L, 4]`` = (dc, dv, vth, 1) per layer; ``dec_w`` ``[A, Pd]``,
+    ``dec_b`` ``[A]``; every float array float32.
+    """
+    n_batch, n_obs = obs.shape
+    n_in = mean.shape[0]
+    pop = n_in // n_obs
+    n_layers = len(weights)
+    width = n_in
+    for w in weights:
+        width = max(width, w.shape[0])
+    mhalf, lowest, threshold, steps = enc[0], enc[1], enc[2], enc[3]
+    a = np.empty(n_in, np.float32)
+    v_enc = np.empty(n_in, np.float32)
+    s_in = np.empty(width, np.float32)  # the spikes into the next layer
+    idx = np.empty(width, np.int64)  # their indices
+    c = np.empty((n_layers, width), np.float32)
+    v = np.empty((n_layers, width), np.float32)
+    s = np.empty((n_layers, width), np.float32)
+    count = np.empty(dec_w.shape[0] * dec_w.shape[1], np.float32)
+    for b in range(n_batch):
+        for i in range(n_obs):
+            o = obs[b, i]
+            for k in range(i * pop, (i + 1) * pop):
+                z = (o - mean[k]) / std[k]
+                q = (z * z) * mhalf
+                a[k] = np.exp(q) if q >= lowest else 0
+        v_enc[:] = 0
+        c[:] = 0
+        v[:] = 0
+        s[:] = 0
+        count[:] = 0
+        for step in range(n_steps):
+            n = 0
+            for k in range(n_in):  # regular spikes, then their indices
+                vk = v_enc[k] + a[k]
+                s_in[k] = vk > threshold
+                v_enc[k] = vk - s_in[k] * threshold
+                idx[n] = k
+                n += s_in[k] != 0
+            enc_out[step, b] = s_in[:n_in]
+            for layer in range(n_layers):
+                w, bias = weights[layer], biases[layer]
+                dc, dv, vth, one = lif[layer, 0], lif[layer, 1], lif[layer, 2], lif[layer, 3]
+                cl, vl, sl = c[layer], v[layer], s[layer]
+                n_out = w.shape[0]
+                x = s_in  # the currents overwrite the input spikes (their indices are in idx)
+                j = 0
+                while j < n_out:  # four output rows at a time: one index read for four weights
+                    if j + 4 <= n_out:
+                        r0, r1, r2, r3 = w[j], w[j + 1], w[j + 2], w[j + 3]
+                        x0 = x1 = x2 = x3 = np.float32(0)
+                        for q in range(n):
+                            k = idx[q]
+                            x0 += r0[k]
+                            x1 += r1[k]
+                            x2 += r2[k]
+                            x3 += r3[k]
+                        x[j], x[j + 1], x[j + 2], x[j + 3] = x0, x1, x2, x3
+                        j += 4
+                    else:
+                        row = w[j]
+                        x0 = np.float32(0)
+                        for q in range(n):
+                            x0 += row[idx[q]]
+                        x[j] = x0
+                        j += 1
+                for j in range(n_out):
+                    xj = bias[j] + x[j]
+                    ci = dc * cl[j] + xj
+                    vi = dv * vl[j] * (one - sl[j]) + ci
+                    cl[j] = ci
+                    vl[j] = vi
+                    sl[j] = (vi - vth) > 0
+                spikes_out[layer][step, b] = sl[: w.shape[0]]
+                n = 0
+                for j in range(w.shape[0]):
+                    idx[n] = j
+                    n += sl[j] != 0
+            last = s[n_layers - 1]
+            for j in range(count.shape[0]):
+                count[j] += last[j]
+        n_act, dec_pop = dec_w.shape
+        for k in range(n_act):
+            y = np.float32(0)
+            for j in range(dec_pop):
+                y += (count[k * dec_pop + j] / steps) * dec_w[k, j]
+            out[b, k] = y + dec_b[k]
+
+
+def _array(t: torch.Tensor) -> np.ndarray:
+    return np.ascontiguousarray(t.detach().numpy())
+
+
+def pre_tanh(
+    obs: torch.Tensor,
+    encoder: nn.Module,
+    layers: nn.ModuleList,
+    neurons: nn.ModuleList,
+    decoder: nn.Module,
+    timesteps: int,
+) -> torch.Tensor:
+    """The decoder output ``[B, act_dim]`` of a PopSAN actor's modules for float32 CPU
+    observations ``obs`` ``[B, obs_dim]`` (no graph; module docstring). A module whose
+    instance ``forward`` is an observer (:data:`.common.OBSERVE`) is handed what its call would
+    have seen, in the module path's order."""
+    batch = obs.shape[0]
+    out = torch.empty((batch, decoder.act_dim), dtype=torch.float32)
+    enc_out = torch.empty((timesteps, batch, layers[0].in_features), dtype=torch.float32)
+    spikes = [torch.empty((timesteps, batch, n.out_features)) for n in layers]
+    lif = np.array([(n.dc, n.dv, n.vth, 1.0) for n in neurons], dtype=np.float32)
+    enc = (-0.5, LOWEST_EXPONENT[torch.float32], encoder.threshold, timesteps)
+    enc = np.array(enc, dtype=np.float32)
+    _forward_nb(
+        _array(obs),
+        _array(encoder.mean).reshape(-1),
+        _array(encoder.std).reshape(-1),
+        enc,
+        timesteps,
+        tuple(_array(layer.weight) for layer in layers),
+        tuple(_array(layer.bias) for layer in layers),
+        lif,
+        _array(decoder.weight),
+        _array(decoder.bias),
+        out.numpy(),
+        enc_out.numpy(),
+        tuple(t.numpy() for t in spikes),
+    )
+    _observe(encoder, (obs,), enc_out)
+    inputs = [enc_out, *spikes[:-1]]
+    for layer, neuron, x, s in zip(layers, neurons, inputs, spikes, strict=True):
+        _observe(layer, (x.view(timesteps * batch, -1),), None)
+        _observe(neuron, (None,), s)
+    _observe(decoder, (spikes[-1],), out)
+    return out
+
+
+def _observe(module: nn.Module, args: tuple, output: torch.Tensor | None) -> None:
+    observe = getattr(module.__dict__.get("forward"), OBSERVE, None)
+    if observe is not None:
+        observe(args, output)
