@@ -30,7 +30,7 @@ import torch
 from snn_bench.agents.registry import agent_spec
 
 KNOWN_MISSES = {
-    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.32-0.34 x sac's env-steps/s on "
+    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.32-0.36 x sac's env-steps/s on "
     "the hexapod with other processes paused (target 0.45; 0.24-0.29 x before the spike "
     "products and fused Adam), 2-core AMD EPYC with AVX2 only (no AVX512-BF16, no AMX), "
     "2026-12-20. Not a ceiling: PopSAN's spike sums, weight gradients and dense input "
