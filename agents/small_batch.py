@@ -5,7 +5,8 @@ An agent choosing its next action runs its actor at batch 1. There, the arithmet
 over the spikes of ``T = 5`` steps), and the time went to the forty-odd tensor operations and
 kernel calls around it: 415 us against 55-75 us for a same-size MLP, on a 2-core AMD EPYC
 (AVX2). :func:`pre_tanh` runs the whole actor (receptive fields, regular spikes, every
-``Linear -> CurrentLIF`` pair, the decoder) per sample and per step in one numba function.
+``Linear -> CurrentLIF`` pair, the decoder) per sample and per step in one numba function:
+170-234 us there.
 
 The arithmetic is the modules' own, operation for operation, in float32: the encoder's
 exponent and :data:`.kernels.LOWEST_EXPONENT`, its regular spikes, each layer's current as
@@ -148,11 +149,13 @@ def pre_tanh(
     """The decoder output ``[B, act_dim]`` of a PopSAN actor's modules for float32 CPU
     observations ``obs`` ``[B, obs_dim]`` (no graph; module docstring). A module whose
     instance ``forward`` is an observer (:data:`.common.OBSERVE`) is handed what its call would
-    have seen, in the module path's order."""
+    have seen, in the module path's order, except the currents, which are not kept: a layer's
+    observer gets its input spikes and ``None`` for its output, a neuron's ``(None,)`` for its
+    input and its spikes."""
     batch = obs.shape[0]
     out = torch.empty((batch, decoder.act_dim), dtype=torch.float32)
     enc_out = torch.empty((timesteps, batch, layers[0].in_features), dtype=torch.float32)
-    spikes = [torch.empty((timesteps, batch, n.out_features)) for n in layers]
+    spikes = [torch.empty((timesteps, batch, m.out_features), dtype=torch.float32) for m in layers]
     lif = np.array([(n.dc, n.dv, n.vth, 1.0) for n in neurons], dtype=np.float32)
     enc = (-0.5, LOWEST_EXPONENT[torch.float32], encoder.threshold, timesteps)
     enc = np.array(enc, dtype=np.float32)
