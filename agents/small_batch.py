@@ -5,17 +5,17 @@ An agent choosing its next action runs its actor at batch 1. There, the arithmet
 over the spikes of ``T = 5`` steps), and the time went to the forty-odd tensor operations and
 kernel calls around it: 415 us against 55-75 us for a same-size MLP, on a 2-core AMD EPYC
 (AVX2). :func:`pre_tanh` runs the whole actor (receptive fields, regular spikes, every
-``Linear -> CurrentLIF`` pair, the decoder) per sample and per step in one numba function:
-170-234 us there.
+``Linear -> CurrentLIF`` pair, the decoder) per sample and per step in one numba function,
+after the encoder's own receptive fields: 234-279 us there.
 
-The arithmetic is the modules' own, operation for operation, in float32: the encoder's
-exponent and :data:`.kernels.LOWEST_EXPONENT`, its regular spikes, each layer's current as
-``bias`` plus the weights of the inputs that spiked, the LIF update of
-:func:`.kernels.lif_sequence`, the decoder's rates and weighted sums. Two things round
-differently from the batched path: a current adds its terms in another order than the matrix
-product (within float32 rounding, as :func:`.kernels.spike_linear`), and ``exp`` is the C
-library's, not torch's (both within an ulp or so). A spike can therefore differ only where a
-potential lies within that rounding of its threshold.
+The receptive fields are the encoder's own (:meth:`.population.PopulationEncoder.activation`);
+the rest is the modules' arithmetic, operation for operation, in float32: the regular spikes,
+each layer's current as ``bias`` plus the weights of the inputs that spiked, the LIF update of
+:func:`.kernels.lif_sequence`, the decoder's rates and weighted sums. Only a current rounds
+differently from the module path: it adds its terms in another order than the matrix product
+(within float32 rounding, as :func:`.kernels.spike_linear`; exactly equal where every sum is
+exact, e.g. weights on a binary grid). A spike can therefore differ only where a potential lies
+within that rounding of its threshold.
 
 Which calls take this path is :meth:`.popsan.PopSanActor.pre_tanh_batch`'s choice (no graph,
 float32 on the CPU, fewer than :data:`.kernels.SPIKE_MIN_ROWS` rows over all steps, no hook on
@@ -32,31 +32,24 @@ from numba import njit
 from torch import nn
 
 from .common import OBSERVE
-from .kernels import LOWEST_EXPONENT
 
 
 @njit(cache=True, nogil=True)
-def _forward_nb(
-    obs, mean, std, enc, n_steps, weights, biases, lif, dec_w, dec_b, out, enc_out, spikes_out
-):
-    """``out[b]`` = the decoder output of sample ``b`` of ``obs`` ``[B, O]``; ``enc_out``
-    ``[T, B, O * P]`` and each of ``spikes_out`` ``[T, B, N]`` get the encoder's and each
-    layer's spikes.
+def _forward_nb(acts, enc, n_steps, weights, biases, lif, dec_w, dec_b, out, enc_out, spikes_out):
+    """``out[b]`` = the decoder output of sample ``b`` for its receptive-field activations
+    ``acts[b]`` (``[B, O * P]``); ``enc_out`` ``[T, B, O * P]`` and each of ``spikes_out``
+    ``[T, B, N]`` get the encoder's and each layer's spikes.
 
-    ``mean``, ``std``: the receptive fields, flat ``[O * P]``; ``enc`` = (-0.5, lowest
-    exponent, threshold, ``n_steps``); ``weights``, ``biases``: each layer's ``[N, K]`` weight
-    and ``[N]`` bias; ``lif`` ``[L, 4]`` = (dc, dv, vth, 1) per layer; ``dec_w`` ``[A, Pd]``,
-    ``dec_b`` ``[A]``; every float array float32.
+    ``enc`` = (threshold, ``n_steps``); ``weights``, ``biases``: each layer's ``[N, K]``
+    weight and ``[N]`` bias; ``lif`` ``[L, 4]`` = (dc, dv, vth, 1) per layer; ``dec_w``
+    ``[A, Pd]``, ``dec_b`` ``[A]``; every float array float32.
     """
-    n_batch, n_obs = obs.shape
-    n_in = mean.shape[0]
-    pop = n_in // n_obs
+    n_batch, n_in = acts.shape
     n_layers = len(weights)
     width = n_in
     for w in weights:
         width = max(width, w.shape[0])
-    mhalf, lowest, threshold, steps = enc[0], enc[1], enc[2], enc[3]
-    a = np.empty(n_in, np.float32)
+    threshold, steps = enc[0], enc[1]
     v_enc = np.empty(n_in, np.float32)
     s_in = np.empty(width, np.float32)  # the spikes into the next layer
     idx = np.empty(width, np.int64)  # their indices
@@ -65,12 +58,7 @@ def _forward_nb(
     s = np.empty((n_layers, width), np.float32)
     count = np.empty(dec_w.shape[0] * dec_w.shape[1], np.float32)
     for b in range(n_batch):
-        for i in range(n_obs):
-            o = obs[b, i]
-            for k in range(i * pop, (i + 1) * pop):
-                z = (o - mean[k]) / std[k]
-                q = (z * z) * mhalf
-                a[k] = np.exp(q) if q >= lowest else 0
+        a = acts[b]
         v_enc[:] = 0
         c[:] = 0
         v[:] = 0
@@ -157,12 +145,9 @@ def pre_tanh(
     enc_out = torch.empty((timesteps, batch, layers[0].in_features), dtype=torch.float32)
     spikes = [torch.empty((timesteps, batch, m.out_features), dtype=torch.float32) for m in layers]
     lif = np.array([(n.dc, n.dv, n.vth, 1.0) for n in neurons], dtype=np.float32)
-    enc = (-0.5, LOWEST_EXPONENT[torch.float32], encoder.threshold, timesteps)
-    enc = np.array(enc, dtype=np.float32)
+    enc = np.array((encoder.threshold, timesteps), dtype=np.float32)
     _forward_nb(
-        _array(obs),
-        _array(encoder.mean).reshape(-1),
-        _array(encoder.std).reshape(-1),
+        _array(encoder.activation(obs)).reshape(batch, -1),
         enc,
         timesteps,
         tuple(_array(layer.weight) for layer in layers),

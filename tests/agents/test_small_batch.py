@@ -2,10 +2,12 @@
 
 :func:`snn_bench.agents.small_batch.pre_tanh` runs a whole :class:`PopSanActor` in one numba
 function when a call needs no graph and has fewer than ``SPIKE_MIN_ROWS`` rows over its steps
-(an agent choosing an action). Its sums run in another order and its ``exp`` is the C
-library's, so it is compared with the module path within float32 rounding; every call that
-something observes (a hook, an instance ``forward``), that records a graph, or that is not
-float32 on the CPU with the deterministic encoder takes the module path.
+(an agent choosing an action). Its currents add their terms in another order than the matrix
+product, so the actors here have weights and biases on a binary grid (multiples of 1/8), where
+every current is exact in any order: then every spike is the module path's and the outputs
+differ at most by the decoder's rounding. Every call that something observes (a hook, an
+instance ``forward`` other than an op counter's), that records a graph, or that is not float32
+on the CPU with the deterministic encoder takes the module path.
 """
 
 from __future__ import annotations
@@ -32,6 +34,15 @@ def calls(monkeypatch) -> list[int]:
     return seen
 
 
+def _on_a_grid(actor: PopSanActor, seed: int) -> PopSanActor:
+    generator = torch.Generator().manual_seed(seed)
+    with torch.no_grad():
+        for part in (*actor.layers, actor.decoder):
+            for p in part.parameters():
+                p.copy_(torch.randint(-8, 9, p.shape, generator=generator) / 8)
+    return actor
+
+
 def _module_path(actor: PopSanActor, obs: torch.Tensor) -> torch.Tensor:
     actor._small_batch_inference = lambda obs: False
     try:
@@ -41,18 +52,17 @@ def _module_path(actor: PopSanActor, obs: torch.Tensor) -> torch.Tensor:
 
 
 @pytest.mark.parametrize(("obs_dim", "act_dim"), [(17, 6), (112, 18), (3, 2)])
-def test_equals_the_module_path_within_rounding(obs_dim, act_dim, calls):
+def test_equals_the_module_path(obs_dim, act_dim, calls):
     torch.manual_seed(obs_dim)
-    actor = PopSanActor(obs_dim, act_dim, hidden=(256, 256) if obs_dim > 3 else (24, 5))
+    hidden = (256, 256) if obs_dim > 3 else (24, 5)
+    actor = _on_a_grid(PopSanActor(obs_dim, act_dim, hidden=hidden), obs_dim)
     generator = torch.Generator().manual_seed(1)
     for batch in (1, 2, 5, 12):
         obs = 1.5 * torch.randn(batch, obs_dim, generator=generator)
         with torch.no_grad():
             fast, slow = actor.pre_tanh(obs), _module_path(actor, obs)
             assert torch.equal(actor(obs), torch.tanh(fast))
-        # a spike differs only where a potential lies within rounding of its threshold: not
-        # on these inputs, so the outputs differ only by float32 rounding
-        torch.testing.assert_close(fast, slow, rtol=0, atol=1e-5)
+        torch.testing.assert_close(fast, slow, rtol=1e-6, atol=1e-6)  # the decoder's rounding
     assert calls == [1, 1, 2, 2, 5, 5, 12, 12]
     single = 1.5 * torch.randn(obs_dim, generator=generator)
     with torch.no_grad():
@@ -104,7 +114,7 @@ def test_an_op_counter_counts_the_same_on_both_paths(obs_dim, act_dim, calls):
     from snn_bench.scoring.counting import OpCounter
 
     torch.manual_seed(obs_dim)
-    actor = PopSanActor(obs_dim, act_dim)
+    actor = _on_a_grid(PopSanActor(obs_dim, act_dim), obs_dim + 1)
     generator = torch.Generator().manual_seed(2)
     batches = [1.5 * torch.randn(b, obs_dim, generator=generator) for b in (1, 3, 12, 1)]
 
