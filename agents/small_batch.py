@@ -11,11 +11,11 @@ after the encoder's own receptive fields: 234-279 us there.
 The receptive fields are the encoder's own (:meth:`.population.PopulationEncoder.activation`);
 the rest is the modules' arithmetic, operation for operation, in float32: the regular spikes,
 each layer's current as ``bias`` plus the weights of the inputs that spiked, the LIF update of
-:func:`.kernels.lif_sequence`, the decoder's rates and weighted sums. Only a current rounds
-differently from the module path: it adds its terms in another order than the matrix product
-(within float32 rounding, as :func:`.kernels.spike_linear`; exactly equal where every sum is
-exact, e.g. weights on a binary grid). A spike can therefore differ only where a potential lies
-within that rounding of its threshold.
+:func:`.kernels.lif_sequence` (its own step function), the decoder's rates and weighted sums.
+Only a current rounds differently from the module path: it adds its terms in another order
+than the matrix product (within float32 rounding, as :func:`.kernels.spike_linear`; exactly
+equal where every sum is exact, e.g. weights on a binary grid). A spike can therefore differ
+only where a potential lies within that rounding of its threshold.
 
 Which calls take this path is :meth:`.popsan.PopSanActor.pre_tanh_batch`'s choice (no graph,
 float32 on the CPU, fewer than :data:`.kernels.SPIKE_MIN_ROWS` rows over all steps, no hook on
@@ -32,6 +32,7 @@ from numba import njit
 from torch import nn
 
 from .common import OBSERVE
+from .kernels import _lif_step
 
 
 @njit(cache=True, nogil=True)
@@ -75,8 +76,6 @@ def _forward_nb(acts, enc, n_steps, weights, biases, lif, dec_w, dec_b, out, enc
             enc_out[step, b] = s_in[:n_in]
             for layer in range(n_layers):
                 w, bias = weights[layer], biases[layer]
-                dc, dv, vth, one = lif[layer, 0], lif[layer, 1], lif[layer, 2], lif[layer, 3]
-                cl, vl, sl = c[layer], v[layer], s[layer]
                 n_out = w.shape[0]
                 x = s_in  # the currents overwrite the input spikes (their indices are in idx)
                 j = 0
@@ -100,13 +99,18 @@ def _forward_nb(acts, enc, n_steps, weights, biases, lif, dec_w, dec_b, out, enc
                         x[j] = x0
                         j += 1
                 for j in range(n_out):
-                    xj = bias[j] + x[j]
-                    ci = dc * cl[j] + xj
-                    vi = dv * vl[j] * (one - sl[j]) + ci
-                    cl[j] = ci
-                    vl[j] = vi
-                    sl[j] = (vi - vth) > 0
-                spikes_out[layer][step, b] = sl[: w.shape[0]]
+                    x[j] = bias[j] + x[j]
+                sl = s[layer]
+                _lif_step(
+                    x[:n_out],
+                    lif[layer],
+                    c[layer],
+                    v[layer],
+                    sl,
+                    spikes_out[layer][step, b],
+                    v[layer],
+                    False,
+                )
                 n = 0
                 for j in range(w.shape[0]):
                     idx[n] = j
