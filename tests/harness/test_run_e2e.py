@@ -105,7 +105,8 @@ def test_sigkill_loses_at_most_one_checkpoint_interval_and_resume_finishes(tmp_p
         "--config", str(config), "--workers", "1", "--out", str(out), start_new_session=True
     )
     try:
-        _wait_for(lambda: out.exists() and any(out.iterdir()), 60, "the run folder")
+        # the run folder appears before its run.json is written (atomically) into it
+        _wait_for(lambda: out.exists() and any(out.glob("*/run.json")), 60, "the run's run.json")
         run = _only_run(out)
         cells = [suites.Cell.from_dict(c) for c in read_json(run / "run.json")["cells"]]
         first, second = (run / c.folder_name(i) for i, c in enumerate(cells))
