@@ -346,27 +346,77 @@ def _gauss_backward_nb(ga, a, obs, mean, std, p, g_d, g_std):  # p = (-0.5, 2)
 
 # Spike x weight products: a layer whose input is binary spikes adds up the weight rows of its
 # inputs that spiked instead of multiplying by every zero (PopSAN's encoder spikes into layer 1
-# have density about 0.11, its hidden layers about 0.25). The indices of the spikes, row by row
-# (CSR), serve the product and its weight gradient.
+# have density about 0.11, its hidden layers about 0.27). Its input holds ``steps`` timesteps
+# of each sample (row ``t * B + b``), and an input that spikes at one step mostly spikes at
+# several (2.3-2.8 spikes per input that spikes at all, on the hexapod and HalfCheetah): each
+# input's spike pattern over the steps is a ``steps``-bit code, the inputs of a sample that share
+# a code form a group, and the weight rows of a group are added once, not once per step. A
+# sample's output at step ``t`` is the bias plus the sums of its groups whose code has bit ``t``.
+# The weight gradient likewise adds, per input, one sum of the output gradient over a group's
+# steps per sample. Groups, sample by sample (CSR): sample ``b``'s are ``gptr[b]:gptr[b+1]``;
+# group ``g`` has code ``gcode[g]`` and its inputs at ``idx[gstart[g]:gstart[g+1]]``.
+
+
+@njit(cache=True, nogil=True, inline="always")
+def _popcount(c):
+    n = 0
+    while c:
+        n += c & 1
+        c >>= 1
+    return n
 
 
 @njit(cache=True, nogil=True)
-def _spike_rows_nb(x, ptr, idx):
-    """CSR of a ``[R, K]`` matrix's non-zeros: row ``r``'s are at the columns
-    ``idx[ptr[r]:ptr[r+1]]`` (ascending). Returns whether every value is 0 or 1."""
+def _spike_groups_nb(x, steps, gptr, gcode, gstart, idx):
+    """The groups (above) of ``x`` ``[steps * B, K]``; capacities: ``gptr`` ``B + 1``,
+    ``gcode`` and ``gstart`` ``B * min(K, 2^steps - 1) + 1``, ``idx`` ``B * K``. Returns
+    (whether every value is 0 or 1, the number of spikes)."""
     n_rows, n_cols = x.shape
+    n_batch = n_rows // steps
+    n_codes = 1 << steps
+    code = np.empty(n_cols, np.int32)
+    active = np.empty(n_cols, np.int32)
+    count = np.zeros(n_codes, np.int32)
+    pos = np.empty(n_codes, np.int32)
+    bad = np.int32(0)
+    spikes = 0
     n = 0
-    bad = 0
-    for r in range(n_rows):
-        ptr[r] = n
-        row = x[r]
-        for k in range(n_cols):  # branch-free compress: write always, advance on a spike
-            idx[n] = k
-            n += row[k] != 0
-        for k in range(n_cols):  # a separate loop, so that it vectorises
-            bad |= (row[k] != 0) & (row[k] != 1)
-    ptr[n_rows] = n
-    return bad == 0
+    g = 0
+    for b in range(n_batch):
+        gptr[b] = g
+        row = x[b]
+        for k in range(n_cols):  # branch-free, int32 throughout: vectorises
+            code[k] = np.int32(row[k] != 0)
+            bad |= np.int32(row[k] != 0) & np.int32(row[k] != 1)
+        for t in range(1, steps):
+            row = x[t * n_batch + b]
+            bit = np.int32(1 << t)
+            for k in range(n_cols):
+                code[k] |= np.int32(row[k] != 0) * bit
+                bad |= np.int32(row[k] != 0) & np.int32(row[k] != 1)
+        m = 0
+        for k in range(n_cols):  # branch-free compress: write always, advance if active
+            active[m] = k
+            m += code[k] != 0
+        for i in range(m):
+            count[code[active[i]]] += 1
+        for c in range(1, n_codes):  # groups in ascending code
+            if count[c]:
+                gcode[g] = c
+                gstart[g] = n
+                pos[c] = n
+                n += count[c]
+                spikes += count[c] * _popcount(c)
+                count[c] = 0
+                g += 1
+        for i in range(m):
+            k = active[i]
+            c = code[k]
+            idx[pos[c]] = k
+            pos[c] += 1
+    gptr[n_batch] = g
+    gstart[g] = n
+    return bad == 0, spikes
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -387,23 +437,53 @@ def _add_rows(o, m, src, rows, q, end):
 
 
 @njit(cache=True, nogil=True)
-def _spike_product_nb(ptr, idx, wt, bias, out):
-    """``out[r] = bias + sum of wt[k] over the spiking columns k of row r`` (``wt`` is the
-    weight transposed, ``[K, N]``)."""
-    n_rows, n = out.shape
-    for r in range(n_rows):
-        o = out[r]
-        for j in range(n):
-            o[j] = bias[j]
-        _add_rows(o, n, wt, idx, ptr[r], ptr[r + 1])
+def _spike_product_nb(steps, gptr, gcode, gstart, idx, wt, bias, out):
+    """``out[t * B + b] = bias + the sums of wt[k] over the inputs k of each of sample b's
+    groups whose code has bit t`` (``wt`` is the weight transposed, ``[K, N]``)."""
+    n_rows, n_out = out.shape
+    n_batch = n_rows // steps
+    most = 1
+    for b in range(n_batch):
+        most = max(most, gptr[b + 1] - gptr[b])
+    acc = np.empty((most, n_out), out.dtype)
+    for b in range(n_batch):
+        g0, g1 = gptr[b], gptr[b + 1]
+        for g in range(g0, g1):
+            a = acc[g - g0]
+            a[:] = 0
+            _add_rows(a, n_out, wt, idx, gstart[g], gstart[g + 1])
+        for t in range(steps):
+            o = out[t * n_batch + b]
+            for j in range(n_out):
+                o[j] = bias[j]
+            for g in range(g0, g1):
+                if gcode[g] >> t & 1:
+                    a = acc[g - g0]
+                    for j in range(n_out):
+                        o[j] += a[j]
 
 
 @njit(cache=True, nogil=True)
-def _spike_weight_grad_nb(ptr, idx, n_cols, g, gwt):
-    """``gwt[k] = sum of g[r] over the rows r where column k spiked`` (the weight gradient
-    transposed, ``[K, N]``): the CSR turned into columns (CSC) first."""
-    n_rows, n = g.shape
-    nnz = ptr[n_rows]
+def _spike_weight_grad_nb(steps, gptr, gcode, gstart, idx, g, gw):
+    """``gw[:, k] = sum over the groups of input k of (the sum of g[t * B + b] over the steps t
+    of the group's code)``: the weight gradient ``[N, K]``, each group's gradient summed once
+    (in ``sums``), the groups then gathered input by input (the CSR turned into columns)."""
+    n_rows, n_out = g.shape
+    n_cols = gw.shape[1]
+    n_batch = n_rows // steps
+    n_groups = gptr[n_batch]
+    nnz = gstart[n_groups]
+    sums = np.empty((n_groups, n_out), g.dtype)
+    for b in range(n_batch):
+        for q in range(gptr[b], gptr[b + 1]):
+            c = gcode[q]
+            r = sums[q]
+            r[:] = 0
+            for t in range(steps):
+                if c >> t & 1:
+                    src = g[t * n_batch + b]
+                    for j in range(n_out):
+                        r[j] += src[j]
     cptr = np.zeros(n_cols + 1, np.int64)
     for q in range(nnz):
         cptr[idx[q] + 1] += 1
@@ -411,16 +491,17 @@ def _spike_weight_grad_nb(ptr, idx, n_cols, g, gwt):
         cptr[k + 1] += cptr[k]
     fill = cptr[:-1].copy()
     rows = np.empty(nnz, np.int32)
-    for r in range(n_rows):
-        for q in range(ptr[r], ptr[r + 1]):
-            k = idx[q]
-            rows[fill[k]] = r
+    for q in range(n_groups):
+        for i in range(gstart[q], gstart[q + 1]):
+            k = idx[i]
+            rows[fill[k]] = q
             fill[k] += 1
+    o = np.empty(n_out, g.dtype)
     for k in range(n_cols):
-        o = gwt[k]
-        for j in range(n):
-            o[j] = 0
-        _add_rows(o, n, g, rows, cptr[k], cptr[k + 1])
+        o[:] = 0
+        _add_rows(o, n_out, sums, rows, cptr[k], cptr[k + 1])
+        for j in range(n_out):
+            gw[j, k] = o[j]
 
 
 # ---------------------------------------------------------------- torch twins of the kernels
@@ -696,35 +777,34 @@ class _Gauss(torch.autograd.Function):
         return g_obs, (-g_d).sum(0), g_std.sum(0)
 
 
-def _spike_product(ptr, idx, weight, bias):
+def _spike_product(groups, weight, bias):
+    steps, gptr = groups[0], groups[1]
     wt = weight.detach().t().contiguous()
-    out = torch.empty((len(ptr) - 1, weight.shape[0]), dtype=weight.dtype)
+    out = torch.empty(((len(gptr) - 1) * steps, weight.shape[0]), dtype=weight.dtype)
     b = bias.detach() if bias is not None else torch.zeros(weight.shape[0], dtype=weight.dtype)
-    _spike_product_nb(ptr, idx, wt.numpy(), b.numpy(), out.numpy())
+    _spike_product_nb(*groups, wt.numpy(), b.numpy(), out.numpy())
     return out
 
 
 class _SpikeLinear(torch.autograd.Function):
     @staticmethod
-    def forward(ctx, x, weight, bias, ptr, idx):
+    def forward(ctx, x, weight, bias, groups):
         ctx.save_for_backward(weight)
-        ctx.csr = (ptr, idx, x.shape[1])
+        ctx.groups = groups
         ctx.has_bias = bias is not None
-        return _spike_product(ptr, idx, weight, bias)
+        return _spike_product(groups, weight, bias)
 
     @staticmethod
     def backward(ctx, g):
         (weight,) = ctx.saved_tensors
-        ptr, idx, n_cols = ctx.csr
         g = g.contiguous()
         gx = g.mm(weight) if ctx.needs_input_grad[0] else None
         gw = None
         if ctx.needs_input_grad[1]:
-            gwt = torch.empty((n_cols, g.shape[1]), dtype=g.dtype)
-            _spike_weight_grad_nb(ptr, idx, n_cols, g.numpy(), gwt.numpy())
-            gw = gwt.t().contiguous()
+            gw = torch.empty_like(weight, memory_format=torch.contiguous_format)
+            _spike_weight_grad_nb(*ctx.groups, g.numpy(), gw.numpy())
         gb = g.sum(0) if ctx.has_bias and ctx.needs_input_grad[2] else None
-        return gx, gw, gb, None, None
+        return gx, gw, gb, None
 
 
 class _TimeWeightedInput(torch.autograd.Function):
@@ -835,36 +915,52 @@ SPIKE_MIN_ROWS = 64
 """Below this many rows :func:`spike_linear` multiplies densely: the spike product reads the
 weight transposed, and copying it (made per call: a weight can change without a version bump,
 e.g. SB3's target updates through ``.data``) costs more than a small dense product."""
+SPIKE_MAX_STEPS = 8
+"""The most timesteps :func:`spike_linear` groups a sample's inputs by (its ``2^steps``
+spike patterns are counted per sample); more steps are summed row by row."""
 
 
-def spike_linear(x: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor | None) -> torch.Tensor:
-    """``x @ weight^T + bias`` for a layer fed spikes, ``x`` ``[R, K]``, ``weight`` ``[N, K]``.
+def spike_linear(
+    x: torch.Tensor, weight: torch.Tensor, bias: torch.Tensor | None, steps: int = 1
+) -> torch.Tensor:
+    """``x @ weight^T + bias`` for a layer fed spikes, ``x`` ``[R, K]``, ``weight`` ``[N, K]``;
+    ``steps``: how many timesteps of each sample ``x`` holds, time-major (row ``t * B + b``),
+    a hint for speed only (any value gives the same result within the bound below).
 
     For a float32 CPU ``x`` of at least :data:`SPIKE_MIN_ROWS` rows of only 0s and 1s with at
-    most :data:`SPIKE_DENSITY_LIMIT` ones, row ``r`` is ``bias`` plus the sum of the weight
-    columns of ``r``'s spikes (a compiled loop over the spikes' indices), and the weight
-    gradient is, per input ``k``, the sum of the output gradient rows where ``k`` spiked:
-    about ``1 / density`` times fewer operations than the dense product and its weight
-    gradient. The input gradient stays the dense ``g @ weight``. Every product of a spike and
-    a weight is exact, so the result differs from the dense product only in the order of the
-    additions: within float32 rounding, ``|error| <= (spikes + 1) * 2^-24 * (|bias| + sum of
-    |W| over the spikes)`` per element (the standard bound of a sum in any order). Any other
-    input (another dtype or device, real values, denser spikes, few rows) gets
-    :func:`torch.nn.functional.linear`, bit for bit.
+    most :data:`SPIKE_DENSITY_LIMIT` ones, each output row is ``bias`` plus the sum of the
+    weight columns of the row's spikes, and the weight gradient is, per input ``k``, the sum of
+    the output gradient rows where ``k`` spiked. Both run in compiled loops over the spikes'
+    indices, the inputs of a sample that spike at the same steps added once for all those steps
+    (the groups of the section above :func:`_spike_groups_nb`; ``steps`` of 1 to
+    :data:`SPIKE_MAX_STEPS` that divides ``R``, else one group per row): about
+    ``1 / density`` times fewer operations than the dense product and its weight gradient,
+    and fewer again by the spikes per input that spikes. The input gradient stays the dense
+    ``g @ weight``. Every product of a spike and a weight is exact, so the result differs from
+    the dense product only in the order of the additions: within float32 rounding,
+    ``|error| <= (spikes + 1) * 2^-24 * (|bias| + sum of |W| over the spikes)`` per element
+    (the standard bound of a sum in any order). Any other input (another dtype or device, real
+    values, denser spikes, few rows) gets :func:`torch.nn.functional.linear`, bit for bit.
     """
     if x.dim() != 2 or x.shape[0] < SPIKE_MIN_ROWS or not x.shape[1]:
         return torch.nn.functional.linear(x, weight, bias)
     if not (x.device.type == "cpu" and x.dtype == weight.dtype == torch.float32):
         return torch.nn.functional.linear(x, weight, bias)
+    if not (1 <= steps <= SPIKE_MAX_STEPS and x.shape[0] % steps == 0):
+        steps = 1
     x = x.contiguous()
-    ptr = np.empty(x.shape[0] + 1, np.int32)
-    idx = np.empty(x.numel(), np.int32)
-    binary = _spike_rows_nb(x.detach().numpy(), ptr, idx)
-    if not binary or ptr[-1] > SPIKE_DENSITY_LIMIT * x.numel():
+    n_batch, n_cols = x.shape[0] // steps, x.shape[1]
+    most = min(n_cols, (1 << steps) - 1)
+    gptr = np.empty(n_batch + 1, np.int32)
+    gcode, gstart = np.empty(n_batch * most + 1, np.int32), np.empty(n_batch * most + 1, np.int32)
+    idx = np.empty(n_batch * n_cols, np.int32)
+    binary, spikes = _spike_groups_nb(x.detach().numpy(), steps, gptr, gcode, gstart, idx)
+    if not binary or spikes > SPIKE_DENSITY_LIMIT * x.numel():
         return torch.nn.functional.linear(x, weight, bias)
+    groups = (steps, gptr, gcode, gstart, idx)
     if _needs_graph(x, weight, *(() if bias is None else (bias,))):
-        return _SpikeLinear.apply(x, weight, bias, ptr, idx)
-    return _spike_product(ptr, idx, weight, bias)
+        return _SpikeLinear.apply(x, weight, bias, groups)
+    return _spike_product(groups, weight, bias)
 
 
 def time_weighted_input(

@@ -16,11 +16,12 @@ binary spikes of that shape. Each neuron module in :attr:`PopSanActor.neurons` r
 currents ``[T, B, n]`` and runs its recurrence fused over time (:mod:`.kernels`).
 
 Spike products (fp32 mode, float32 on the CPU): every layer's input is binary spikes (the
-encoder's into layer 1 have density about 0.11 on the hexapod, the hidden layers' about 0.25),
+encoder's into layer 1 have density about 0.11 on the hexapod, the hidden layers' about 0.27),
 so each layer computes through :class:`SpikeInputForward` (:func:`.kernels.spike_linear`: the
-sum of the weight columns of the inputs that spiked, and a weight gradient over the spikes
-only). While the encoder is trained and nothing observes it (no hook on it, no instance
-``forward``), its spikes reach layer 1 without a graph and
+sum of the weight columns of the inputs that spiked, each sample's inputs that spike at the
+same steps added once for all of them, and a weight gradient over the spikes only). While
+the encoder is trained and nothing observes it (no hook on it, no instance ``forward``), its
+spikes reach layer 1 without a graph and
 :func:`.kernels.time_weighted_input` gives it its straight-through gradient from one
 ``[B, N] x [N, K]`` product instead of the ``[T * B, N] x [N, K]`` input gradient of layer 1
 and the encoder's backward recursion. Both reorder float32 sums only: the result equals the
@@ -55,15 +56,17 @@ from .surrogate import Surrogate
 
 
 class SpikeInputForward:
-    """The instance-level ``forward`` of an ``nn.Linear`` fed spikes in fp32:
-    :func:`.kernels.spike_linear` (the spike product on float32 CPU spikes, ``F.linear``
-    otherwise). The layer stays an ``nn.Linear``, called as a module."""
+    """The instance-level ``forward`` of an ``nn.Linear`` fed the spikes of ``steps``
+    timesteps at once in fp32: :func:`.kernels.spike_linear` (the spike product on float32
+    CPU spikes, ``F.linear`` otherwise). The layer stays an ``nn.Linear``, called as a
+    module."""
 
-    def __init__(self, layer: nn.Linear):
+    def __init__(self, layer: nn.Linear, steps: int = 1):
         self.layer = layer
+        self.steps = steps
 
     def __call__(self, x: torch.Tensor) -> torch.Tensor:
-        return kernels.spike_linear(x, self.layer.weight, self.layer.bias)
+        return kernels.spike_linear(x, self.layer.weight, self.layer.bias, self.steps)
 
 
 class PopSanActor(CheckedNetwork):
@@ -215,7 +218,7 @@ class PopSanActor(CheckedNetwork):
         if precision == "fp32":
             for layer in self.layers:
                 if not isinstance(layer.__dict__.get("forward"), SpikeInputForward):
-                    layer.forward = SpikeInputForward(layer)
+                    layer.forward = SpikeInputForward(layer, self.timesteps)
 
     def forward_batch(self, obs: torch.Tensor) -> torch.Tensor:
         return torch.tanh(self.pre_tanh_batch(obs))

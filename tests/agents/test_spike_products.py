@@ -1,7 +1,8 @@
 """The spike products of the fp32 mode equal the dense ones within float32 rounding.
 
 :func:`snn_bench.agents.kernels.spike_linear` adds up the weight columns of the inputs that
-spiked instead of multiplying by every zero, and computes the weight gradient the same way;
+spiked instead of multiplying by every zero (given the timesteps its input holds, once for all
+the steps at which an input spikes), and computes the weight gradient the same way;
 :func:`snn_bench.agents.kernels.time_weighted_input` gives PopSAN's encoder its gradient from
 one product over the batch instead of one over all ``T`` steps. Both reorder float32 sums, so
 they are compared with the dense path:
@@ -38,6 +39,14 @@ def _spikes(rows: int, cols: int, density: float, seed: int = 0) -> torch.Tensor
     return (torch.rand(rows, cols, generator=generator) < density).float()
 
 
+def _spike_trains(steps: int, batch: int, cols: int, seed: int = 0) -> torch.Tensor:
+    """Regular spike trains ``[steps * batch, cols]`` (time-major), as PopSAN's encoder makes
+    them: most inputs silent, an input that spikes mostly spiking at several steps."""
+    generator = torch.Generator().manual_seed(seed)
+    a = torch.rand(batch, cols, generator=generator) ** 4
+    return kernels.regular_spikes(a, steps, 0.999).reshape(steps * batch, cols)
+
+
 def _dense_twin(actor: PopSanActor) -> PopSanActor:
     """``actor`` with plain ``nn.Linear`` layers and the encoder trained through its own
     backward pass: the dense path."""
@@ -56,13 +65,16 @@ def _run(actor: PopSanActor, obs: torch.Tensor, upstream: torch.Tensor):
 
 
 @pytest.mark.parametrize("density", [0.02, 0.11, 0.3])
-def test_spike_linear_equals_dense_on_a_grid(density: float) -> None:
+@pytest.mark.parametrize("steps", [1, 5, 7, kernels.SPIKE_MAX_STEPS + 1])
+def test_spike_linear_equals_dense_on_a_grid(density: float, steps: int) -> None:
+    """Any ``steps`` (90 rows: 7 and 9 do not divide them, so their rows are summed one by
+    one) and independent spikes: the groups of inputs spiking at the same steps are small."""
     generator = torch.Generator().manual_seed(1)
     layer = nn.Linear(300, 64)
     _grid(layer, generator)
     x = _spikes(90, 300, density).requires_grad_()
     g = torch.randint(-8, 9, (90, 64), generator=generator) / 8
-    got = kernels.spike_linear(x, layer.weight, layer.bias)
+    got = kernels.spike_linear(x, layer.weight, layer.bias, steps)
     want = nn.functional.linear(x, layer.weight, layer.bias)
     assert torch.equal(got, want)
     grads = torch.autograd.grad(got, (x, layer.weight, layer.bias), g)
@@ -71,18 +83,22 @@ def test_spike_linear_equals_dense_on_a_grid(density: float) -> None:
         assert torch.equal(a, b)
 
 
-def test_spike_linear_within_the_rounding_bound_of_a_reordered_sum() -> None:
+@pytest.mark.parametrize("steps", [1, 5])
+def test_spike_linear_within_the_rounding_bound_of_a_reordered_sum(steps: int) -> None:
+    """The hexapod's layer 1 on spike trains of 5 steps, grouped by the steps at which each
+    input spikes (``steps=5``) or row by row (``steps=1``)."""
     torch.manual_seed(2)
     layer = nn.Linear(1120, 256)
-    x = _spikes(640, 1120, 0.11)
-    got = kernels.spike_linear(x, layer.weight, layer.bias).double()
+    x = _spike_trains(5, 128, 1120)
+    assert 0.05 < float(x.mean()) < 0.3
+    got = kernels.spike_linear(x, layer.weight, layer.bias, steps).double()
     exact = nn.functional.linear(x.double(), layer.weight.double(), layer.bias.double())
     n = x.sum(1, keepdim=True).double()
     scale = layer.bias.double().abs() + x.double() @ layer.weight.double().abs().t()
     assert bool(((got - exact).abs() <= (n + 1) * EPS * scale).all())
     g = torch.randn(640, 256)
     weight = layer.weight.detach().requires_grad_()
-    (gw,) = torch.autograd.grad(kernels.spike_linear(x, weight, layer.bias), weight, g)
+    (gw,) = torch.autograd.grad(kernels.spike_linear(x, weight, layer.bias, steps), weight, g)
     exact_gw = g.double().t() @ x.double()
     count = x.sum(0).double()
     bound = (count + 1) * EPS * (g.double().abs().t() @ x.double())
