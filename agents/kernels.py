@@ -908,9 +908,10 @@ def gaussian_field(
 
 
 SPIKE_DENSITY_LIMIT = 0.4
-"""Above this fraction of spiking inputs :func:`spike_linear` multiplies densely (measured on a
-2-core AMD EPYC with AVX2: the spike product takes 0.37 x the dense ``addmm``'s time at
-density 0.11 and 0.6 x at 0.25; about equal near 0.4)."""
+"""Above this fraction of spiking inputs :func:`spike_linear` multiplies densely. Measured on a
+2-core AMD EPYC with AVX2 (2026-12-21), forward and weight gradient against the dense ones, on
+regular spike trains of 5 steps, 1280 rows, 256 outputs, 170 to 1120 inputs: 0.38-0.55 x the
+dense time at density 0.10, 0.55-0.67 x at 0.18, 0.78-1.06 x at 0.31, 1.0-1.07 x at 0.45."""
 SPIKE_MIN_ROWS = 64
 """Below this many rows :func:`spike_linear` multiplies densely: the spike product reads the
 weight transposed, and copying it (made per call: a weight can change without a version bump,
