@@ -30,17 +30,19 @@ import torch
 from snn_bench.agents.registry import agent_spec
 
 KNOWN_MISSES = {
-    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.32-0.36 x sac's env-steps/s on "
-    "the hexapod with other processes paused (target 0.45; 0.24-0.29 x before the spike "
-    "products and fused Adam), 2-core AMD EPYC with AVX2 only (no AVX512-BF16, no AMX), "
-    "2026-12-20. Not a ceiling: PopSAN's spike sums, weight gradients and dense input "
-    "gradients take about 19 ms of its 33-38 ms per gradient step (sac's whole step: 17-19 "
-    "ms), which alone would allow about 0.5 x; the LIF loops, the encoder, the spikes' indices "
-    "and per-call work take the rest (tests/benchmarks/README.md)",
-    "td3-halfcheetah": "known miss: popsan-td3 in fp32 measured 0.54-0.63 x td3's env-steps/s "
-    "on HalfCheetah with other processes paused (target 0.65; 0.51-0.56 x before), same "
-    "machine: at batch 100 PopSAN's time is mostly per-call work (kernels, encoder, LIF "
-    "loops), which the spike products barely shorten (actor forward + backward 7.3 -> 6.8 ms)",
+    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.388-0.400 x sac's env-steps/s on "
+    "the hexapod with other processes paused (target 0.45; 0.32-0.36 x before the spike "
+    "products grouped by spike pattern, 0.24-0.29 x before the spike products and fused "
+    "Adam), 2-core AMD EPYC with AVX2 only (no AVX512-BF16, no AMX), 2026-12-21. PopSAN's "
+    "work per gradient step is 24.8-25.6 ms against sac's whole step of 16.7-17.4 ms; 0.45 x "
+    "needs it near 19 ms. Not a measured ceiling: the dense input gradients take 5.9 ms of "
+    "it, the spike products and weight gradients about 10, the receptive fields 4.5, the "
+    "LIF loops 3 (tests/benchmarks/README.md)",
+    "td3-halfcheetah": "known miss: popsan-td3 in fp32 measured 0.59-0.63 x td3's env-steps/s "
+    "on HalfCheetah with other processes paused (target 0.65; 0.51-0.56 x before the spike "
+    "products), same machine, 2026-12-21: at batch 100 PopSAN's time is mostly per-call work "
+    "(kernels, encoder, LIF loops), which the spike products barely shorten (actor forward + "
+    "backward 7.3 -> 6.8 ms; unchanged by the grouping)",
 }
 """Known-missed targets by case: expected to fail (strictly) when benchmarks run."""
 
