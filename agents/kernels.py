@@ -34,7 +34,8 @@ Public entry points (autograd-aware; gradients flow to the inputs):
 Spike products (not bit-exact; within float32 rounding, see their docstrings):
 
 * :func:`spike_linear` — a layer fed binary spikes: the sum of the weight columns of the
-  inputs that spiked, and its weight gradient over the spikes only.
+  inputs that spiked (once for all the steps at which an input spikes), and its weight
+  gradient over the spikes only.
 * :func:`time_weighted_input` — the gradient a spike generator with a straight-through,
   time-weighted gradient gets through the layer it feeds, from one product over the batch.
 

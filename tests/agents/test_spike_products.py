@@ -161,7 +161,8 @@ def test_popsan_actor_equals_the_dense_path_on_a_grid(batch: int) -> None:
     assert torch.equal(out, want)
     for name, grad in grads.items():
         torch.testing.assert_close(grad, wants[name], rtol=1e-5, atol=1e-6, msg=name)
-    assert all(isinstance(layer.__dict__["forward"], SpikeInputForward) for layer in actor.layers)
+    forwards = [layer.__dict__["forward"] for layer in actor.layers]
+    assert all(isinstance(f, SpikeInputForward) and f.steps == actor.timesteps for f in forwards)
 
 
 def test_popsan_actor_close_to_the_dense_path_on_random_weights() -> None:
