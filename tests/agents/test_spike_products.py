@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import copy
 
+import numpy as np
 import pytest
 import torch
 from snn_bench.agents import PopSanActor, kernels
@@ -103,6 +104,41 @@ def test_spike_linear_within_the_rounding_bound_of_a_reordered_sum(steps: int) -
     count = x.sum(0).double()
     bound = (count + 1) * EPS * (g.double().abs().t() @ x.double())
     assert bool(((gw.double() - exact_gw).abs() <= bound).all())
+
+
+@pytest.mark.parametrize("steps", [1, 3, 5, kernels.SPIKE_MAX_STEPS])
+def test_spike_groups_rebuild_the_spikes_and_count_them(steps: int) -> None:
+    """The groups of :func:`kernels._spike_groups_nb` give back every spike of every sample
+    and step, the inputs of a group in ascending order, and the spike count that decides
+    between the spike product and the dense one."""
+    batch, cols = 40, 70
+    x = _spike_trains(steps, batch, cols, seed=steps)
+    most = min(cols, (1 << steps) - 1)
+    gptr = np.empty(batch + 1, np.int32)
+    gcode, gstart = np.empty(batch * most + 1, np.int32), np.empty(batch * most + 1, np.int32)
+    idx = np.empty(batch * cols, np.int32)
+    binary, spikes = kernels._spike_groups_nb(x.numpy(), steps, gptr, gcode, gstart, idx)
+    assert binary and spikes == int(x.sum())
+    rebuilt = torch.zeros(steps, batch, cols)
+    for b in range(batch):
+        codes = gcode[gptr[b] : gptr[b + 1]]
+        assert len(set(codes.tolist())) == len(codes) and (codes > 0).all()
+        for g in range(gptr[b], gptr[b + 1]):
+            inputs = idx[gstart[g] : gstart[g + 1]]
+            assert len(inputs) and (np.diff(inputs) > 0).all()
+            for t in range(steps):
+                rebuilt[t, b, inputs] = float(gcode[g] >> t & 1)
+    assert torch.equal(rebuilt.reshape(steps * batch, cols), x)
+    x[3, 5] = 0.5
+    assert not kernels._spike_groups_nb(x.numpy(), steps, gptr, gcode, gstart, idx)[0]
+
+
+def test_dense_spikes_take_the_dense_product_bit_for_bit() -> None:
+    """Above :data:`kernels.SPIKE_DENSITY_LIMIT` (counted over all steps) the layer multiplies
+    densely, with enough rows for the spike product otherwise."""
+    layer = nn.Linear(30, 8)
+    x = _spikes(kernels.SPIKE_MIN_ROWS * 5, 30, kernels.SPIKE_DENSITY_LIMIT + 0.2)
+    assert torch.equal(kernels.spike_linear(x, layer.weight, layer.bias, 5), layer(x))
 
 
 @pytest.mark.parametrize(
