@@ -360,6 +360,7 @@ def _gauss_backward_nb(ga, a, obs, mean, std, p, g_d, g_std):  # p = (-0.5, 2)
 
 @njit(cache=True, nogil=True, inline="always")
 def _popcount(c):
+    """The number of 1 bits of ``c >= 0`` (an input's spikes, from its code)."""
     n = 0
     while c:
         n += c & 1
