@@ -68,8 +68,9 @@ def _run(actor: PopSanActor, obs: torch.Tensor, upstream: torch.Tensor):
 @pytest.mark.parametrize("density", [0.02, 0.11, 0.3])
 @pytest.mark.parametrize("steps", [1, 5, 7, kernels.SPIKE_MAX_STEPS + 1])
 def test_spike_linear_equals_dense_on_a_grid(density: float, steps: int) -> None:
-    """Any ``steps`` (90 rows: 7 and 9 do not divide them, so their rows are summed one by
-    one) and independent spikes: the groups of inputs spiking at the same steps are small."""
+    """Any ``steps`` (90 rows: 7 does not divide them and 9 is above ``SPIKE_MAX_STEPS``, so
+    their rows are summed one by one) and independent spikes: the groups of inputs spiking at
+    the same steps are small."""
     generator = torch.Generator().manual_seed(1)
     layer = nn.Linear(300, 64)
     _grid(layer, generator)
