@@ -67,3 +67,19 @@ def make_cell():
         return suites.Cell.from_dict(data)
 
     return make
+
+
+@pytest.fixture
+def binary_grid():
+    """``binary_grid(module, generator)`` sets every parameter of ``module`` to a multiple of
+    1/8 in [-1, 1] drawn from ``generator``: sums of such weights over spikes are exact in
+    float32 and float64 in any order (below 2^21 in magnitude), so reordered or time-batched
+    products equal the dense, step-by-step ones."""
+    import torch
+
+    def set_on_grid(module, generator) -> None:
+        with torch.no_grad():
+            for p in module.parameters():
+                p.copy_(torch.randint(-8, 9, p.shape, generator=generator) / 8)
+
+    return set_on_grid

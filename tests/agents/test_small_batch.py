@@ -34,12 +34,10 @@ def calls(monkeypatch) -> list[int]:
     return seen
 
 
-def _on_a_grid(actor: PopSanActor, seed: int) -> PopSanActor:
+def _on_a_grid(actor: PopSanActor, seed: int, binary_grid) -> PopSanActor:
     generator = torch.Generator().manual_seed(seed)
-    with torch.no_grad():
-        for part in (*actor.layers, actor.decoder):
-            for p in part.parameters():
-                p.copy_(torch.randint(-8, 9, p.shape, generator=generator) / 8)
+    for part in (*actor.layers, actor.decoder):
+        binary_grid(part, generator)
     return actor
 
 
@@ -52,10 +50,10 @@ def _module_path(actor: PopSanActor, obs: torch.Tensor) -> torch.Tensor:
 
 
 @pytest.mark.parametrize(("obs_dim", "act_dim"), [(17, 6), (112, 18), (3, 2)])
-def test_equals_the_module_path(obs_dim, act_dim, calls):
+def test_equals_the_module_path(obs_dim, act_dim, calls, binary_grid):
     torch.manual_seed(obs_dim)
     hidden = (256, 256) if obs_dim > 3 else (24, 5)
-    actor = _on_a_grid(PopSanActor(obs_dim, act_dim, hidden=hidden), obs_dim)
+    actor = _on_a_grid(PopSanActor(obs_dim, act_dim, hidden=hidden), obs_dim, binary_grid)
     generator = torch.Generator().manual_seed(1)
     for batch in (1, 2, 5, 12):
         obs = 1.5 * torch.randn(batch, obs_dim, generator=generator)
@@ -110,11 +108,11 @@ def test_follows_in_place_weight_updates(calls):
 
 
 @pytest.mark.parametrize(("obs_dim", "act_dim"), [(17, 6), (112, 18)])
-def test_an_op_counter_counts_the_same_on_both_paths(obs_dim, act_dim, calls):
+def test_an_op_counter_counts_the_same_on_both_paths(obs_dim, act_dim, calls, binary_grid):
     from snn_bench.scoring.counting import OpCounter
 
     torch.manual_seed(obs_dim)
-    actor = _on_a_grid(PopSanActor(obs_dim, act_dim), obs_dim + 1)
+    actor = _on_a_grid(PopSanActor(obs_dim, act_dim), obs_dim + 1, binary_grid)
     generator = torch.Generator().manual_seed(2)
     batches = [1.5 * torch.randn(b, obs_dim, generator=generator) for b in (1, 3, 12, 1)]
 

@@ -29,12 +29,6 @@ from torch import nn
 EPS = 2.0**-24
 
 
-def _grid(module: nn.Module, generator: torch.Generator) -> None:
-    with torch.no_grad():
-        for p in module.parameters():
-            p.copy_(torch.randint(-8, 9, p.shape, generator=generator) / 8)
-
-
 def _spikes(rows: int, cols: int, density: float, seed: int = 0) -> torch.Tensor:
     generator = torch.Generator().manual_seed(seed)
     return (torch.rand(rows, cols, generator=generator) < density).float()
@@ -67,13 +61,13 @@ def _run(actor: PopSanActor, obs: torch.Tensor, upstream: torch.Tensor):
 
 @pytest.mark.parametrize("density", [0.02, 0.11, 0.3])
 @pytest.mark.parametrize("steps", [1, 5, 7, kernels.SPIKE_MAX_STEPS + 1])
-def test_spike_linear_equals_dense_on_a_grid(density: float, steps: int) -> None:
+def test_spike_linear_equals_dense_on_a_grid(density: float, steps: int, binary_grid) -> None:
     """Any ``steps`` (90 rows: 7 does not divide them and 9 is above ``SPIKE_MAX_STEPS``, so
     their rows are summed one by one) and independent spikes: the groups of inputs spiking at
     the same steps are small."""
     generator = torch.Generator().manual_seed(1)
     layer = nn.Linear(300, 64)
-    _grid(layer, generator)
+    binary_grid(layer, generator)
     x = _spikes(90, 300, density).requires_grad_()
     g = torch.randint(-8, 9, (90, 64), generator=generator) / 8
     got = kernels.spike_linear(x, layer.weight, layer.bias, steps)
@@ -185,11 +179,11 @@ def test_time_weights_are_the_encoders_straight_through_gradient(spikes: str) ->
 
 
 @pytest.mark.parametrize("batch", [1, 32])
-def test_popsan_actor_equals_the_dense_path_on_a_grid(batch: int) -> None:
+def test_popsan_actor_equals_the_dense_path_on_a_grid(batch: int, binary_grid) -> None:
     generator = torch.Generator().manual_seed(6)
     actor = PopSanActor(12, 3, hidden=(64, 48))
     for part in (*actor.layers, actor.decoder):
-        _grid(part, generator)
+        binary_grid(part, generator)
     twin = _dense_twin(actor)
     obs = 1.5 * torch.randn(batch, 12, generator=generator)
     upstream = torch.randint(-4, 5, (batch, 3), generator=generator) * actor.timesteps / 4

@@ -19,7 +19,6 @@ import pytest
 import torch
 from snn_bench.agents import PopSanActor, kernels, make_surrogate
 from snn_bench.agents.surrogate import SURROGATES
-from torch import nn
 
 DC, DV, VTH = 0.5, 0.75, 0.5
 
@@ -135,19 +134,12 @@ def test_readout_matches_naive_loop(backend):
     assert torch.equal(out, ref) and torch.equal(grad, ref_grad)
 
 
-def _binary_grid(module: nn.Module, generator: torch.Generator) -> None:
-    """Every weight and bias a multiple of 1/8 in [-1, 1] (exact sums in float64)."""
-    with torch.no_grad():
-        for p in module.parameters():
-            p.copy_(torch.randint(-8, 9, p.shape, generator=generator) / 8)
-
-
 @pytest.mark.parametrize("batch", [1, 3])
-def test_popsan_actor_matches_naive_loop(batch):
+def test_popsan_actor_matches_naive_loop(batch, binary_grid):
     generator = torch.Generator().manual_seed(4)
     actor = PopSanActor(3, 2, enc_pop=4, dec_pop=5, hidden=(24, 16)).double()
     for part in (*actor.layers, actor.decoder):
-        _binary_grid(part, generator)
+        binary_grid(part, generator)
     obs = 1.5 * torch.randn(batch, 3, dtype=torch.float64, generator=generator)
     # output gradients: multiples of T / 4, so that dividing the rates by T stays exact
     upstream = torch.randint(-4, 5, (batch, 2), generator=generator) * actor.timesteps / 4
