@@ -386,14 +386,11 @@ def _spike_groups_nb(x, steps, gptr, gcode, gstart, idx):
     g = 0
     for b in range(n_batch):
         gptr[b] = g
-        row = x[b]
-        for k in range(n_cols):  # branch-free, int32 throughout: vectorises
-            code[k] = np.int32(row[k] != 0)
-            bad |= np.int32(row[k] != 0) & np.int32(row[k] != 1)
-        for t in range(1, steps):
+        code[:] = 0
+        for t in range(steps):
             row = x[t * n_batch + b]
             bit = np.int32(1 << t)
-            for k in range(n_cols):
+            for k in range(n_cols):  # branch-free, int32 throughout: vectorises
                 code[k] |= np.int32(row[k] != 0) * bit
                 bad |= np.int32(row[k] != 0) & np.int32(row[k] != 1)
         m = 0
