@@ -36,6 +36,8 @@ Spike products (not bit-exact; within float32 rounding, see their docstrings):
 * :func:`spike_linear` — a layer fed binary spikes: the sum of the weight columns of the
   inputs that spiked (once for all the steps at which an input spikes), and its weight
   gradient over the spikes only.
+* :func:`regular_spike_linear` — :func:`spike_linear` of :func:`regular_spikes`, the spikes'
+  groups found from the activations without making the spikes.
 * :func:`time_weighted_input` — the gradient a spike generator with a straight-through,
   time-weighted gradient gets through the layer it feeds, from one product over the batch.
 
@@ -368,6 +370,35 @@ def _popcount(c):
     return n
 
 
+@njit(cache=True, nogil=True, inline="always")
+def _add_groups(code, active, count, pos, gcode, gstart, idx, g, n):
+    """Append one sample's groups, its inputs' codes in ``code`` (0: no spike), to the CSR at
+    group ``g`` and index ``n`` (scratch: ``active`` ``[K]``, ``count`` zeroed and ``pos``
+    ``[2^steps]``). Returns (the next ``g``, the next ``n``, the sample's spikes)."""
+    m = 0
+    for k in range(code.shape[0]):  # branch-free compress: write always, advance if active
+        active[m] = k
+        m += code[k] != 0
+    for i in range(m):
+        count[code[active[i]]] += 1
+    spikes = 0
+    for c in range(1, count.shape[0]):  # groups in ascending code
+        if count[c]:
+            gcode[g] = c
+            gstart[g] = n
+            pos[c] = n
+            n += count[c]
+            spikes += count[c] * _popcount(c)
+            count[c] = 0
+            g += 1
+    for i in range(m):
+        k = active[i]
+        c = code[k]
+        idx[pos[c]] = k
+        pos[c] += 1
+    return g, n, spikes
+
+
 @njit(cache=True, nogil=True)
 def _spike_groups_nb(x, steps, gptr, gcode, gstart, idx):
     """The groups (above) of ``x`` ``[steps * B, K]``; capacities: ``gptr`` ``B + 1``,
@@ -375,11 +406,10 @@ def _spike_groups_nb(x, steps, gptr, gcode, gstart, idx):
     (whether every value is 0 or 1, the number of spikes)."""
     n_rows, n_cols = x.shape
     n_batch = n_rows // steps
-    n_codes = 1 << steps
     code = np.empty(n_cols, np.int32)
     active = np.empty(n_cols, np.int32)
-    count = np.zeros(n_codes, np.int32)
-    pos = np.empty(n_codes, np.int32)
+    count = np.zeros(1 << steps, np.int32)
+    pos = np.empty(1 << steps, np.int32)
     bad = np.int32(0)
     spikes = 0
     n = 0
@@ -393,29 +423,45 @@ def _spike_groups_nb(x, steps, gptr, gcode, gstart, idx):
             for k in range(n_cols):  # branch-free, int32 throughout: vectorises
                 code[k] |= np.int32(row[k] != 0) * bit
                 bad |= np.int32(row[k] != 0) & np.int32(row[k] != 1)
-        m = 0
-        for k in range(n_cols):  # branch-free compress: write always, advance if active
-            active[m] = k
-            m += code[k] != 0
-        for i in range(m):
-            count[code[active[i]]] += 1
-        for c in range(1, n_codes):  # groups in ascending code
-            if count[c]:
-                gcode[g] = c
-                gstart[g] = n
-                pos[c] = n
-                n += count[c]
-                spikes += count[c] * _popcount(c)
-                count[c] = 0
-                g += 1
-        for i in range(m):
-            k = active[i]
-            c = code[k]
-            idx[pos[c]] = k
-            pos[c] += 1
+        g, n, found = _add_groups(code, active, count, pos, gcode, gstart, idx, g, n)
+        spikes += found
     gptr[n_batch] = g
     gstart[g] = n
     return bad == 0, spikes
+
+
+@njit(cache=True, nogil=True)
+def _regular_groups_nb(a, steps, p, gptr, gcode, gstart, idx):  # p = (threshold,)
+    """The groups of the regular spikes of float32 ``a`` ``[B, K]`` over ``steps`` steps
+    (:func:`_regular_forward_nb`'s operations, the spikes never stored), in the capacities of
+    :func:`_spike_groups_nb`. Returns the number of spikes."""
+    n_batch, n_cols = a.shape
+    th = p[0]
+    code = np.empty(n_cols, np.int32)
+    v = np.empty(n_cols, a.dtype)
+    active = np.empty(n_cols, np.int32)
+    count = np.zeros(1 << steps, np.int32)
+    pos = np.empty(1 << steps, np.int32)
+    spikes = 0
+    n = 0
+    g = 0
+    for b in range(n_batch):
+        gptr[b] = g
+        ab = a[b]
+        code[:] = 0
+        v[:] = 0
+        for t in range(steps):
+            bit = np.int32(1 << t)
+            for k in range(n_cols):
+                vk = v[k] + ab[k]
+                fire = vk > th
+                v[k] = vk - np.float32(fire) * th
+                code[k] |= np.int32(fire) * bit
+        g, n, found = _add_groups(code, active, count, pos, gcode, gstart, idx, g, n)
+        spikes += found
+    gptr[n_batch] = g
+    gstart[g] = n
+    return spikes
 
 
 @njit(cache=True, nogil=True, inline="always")
@@ -463,12 +509,13 @@ def _spike_product_nb(steps, gptr, gcode, gstart, idx, wt, bias, out):
 
 
 @njit(cache=True, nogil=True)
-def _spike_weight_grad_nb(steps, gptr, gcode, gstart, idx, g, gw):
-    """``gw[:, k] = sum over the groups of input k of (the sum of g[t * B + b] over the steps t
-    of the group's code)``: the weight gradient ``[N, K]``, each group's gradient summed once
-    (in ``sums``), the groups then gathered input by input (the CSR turned into columns)."""
+def _spike_weight_grad_nb(steps, gptr, gcode, gstart, idx, g, gwt):
+    """``gwt[k] = sum over the groups of input k of (the sum of g[t * B + b] over the steps t
+    of the group's code)``: the weight gradient transposed, ``[K, N]``, each group's gradient
+    summed once (in ``sums``), the groups then gathered input by input (the CSR turned into
+    columns)."""
     n_rows, n_out = g.shape
-    n_cols = gw.shape[1]
+    n_cols = gwt.shape[0]
     n_batch = n_rows // steps
     n_groups = gptr[n_batch]
     nnz = gstart[n_groups]
@@ -495,12 +542,10 @@ def _spike_weight_grad_nb(steps, gptr, gcode, gstart, idx, g, gw):
             k = idx[i]
             rows[fill[k]] = q
             fill[k] += 1
-    o = np.empty(n_out, g.dtype)
     for k in range(n_cols):
+        o = gwt[k]
         o[:] = 0
         _add_rows(o, n_out, sums, rows, cptr[k], cptr[k + 1])
-        for j in range(n_out):
-            gw[j, k] = o[j]
 
 
 # ---------------------------------------------------------------- torch twins of the kernels
@@ -800,8 +845,8 @@ class _SpikeLinear(torch.autograd.Function):
         gx = g.mm(weight) if ctx.needs_input_grad[0] else None
         gw = None
         if ctx.needs_input_grad[1]:
-            gw = torch.empty_like(weight, memory_format=torch.contiguous_format)
-            _spike_weight_grad_nb(*ctx.groups, g.numpy(), gw.numpy())
+            gw = torch.empty_like(weight)  # the weight's layout: autograd keeps it as is
+            _spike_weight_grad_nb(*ctx.groups, g.numpy(), gw.t().numpy())
         gb = g.sum(0) if ctx.has_bias and ctx.needs_input_grad[2] else None
         return gx, gw, gb, None
 
@@ -913,8 +958,9 @@ regular spike trains of 5 steps, 1280 rows, 256 outputs, 170 to 1120 inputs: 0.3
 dense time at density 0.10, 0.55-0.67 x at 0.18, 0.78-1.06 x at 0.31, 1.0-1.07 x at 0.45."""
 SPIKE_MIN_ROWS = 64
 """Below this many rows :func:`spike_linear` multiplies densely: the spike product reads the
-weight transposed, and copying it (made per call: a weight can change without a version bump,
-e.g. SB3's target updates through ``.data``) costs more than a small dense product."""
+weight transposed, and copying it into that layout (made per call, unless the weight is laid
+out input-major as PopSAN's are: a weight can change without a version bump, e.g. SB3's target
+updates through ``.data``, so no copy is cached) costs more than a small dense product."""
 SPIKE_MAX_STEPS = 8
 """The most timesteps :func:`spike_linear` groups a sample's inputs by (its ``2^steps``
 spike patterns are counted per sample); more steps are summed row by row."""
@@ -949,16 +995,61 @@ def spike_linear(
     if not (1 <= steps <= SPIKE_MAX_STEPS and x.shape[0] % steps == 0):
         steps = 1
     x = x.contiguous()
-    n_batch, n_cols = x.shape[0] // steps, x.shape[1]
-    most = min(n_cols, (1 << steps) - 1)
-    gptr = np.empty(n_batch + 1, np.int32)
-    gcode, gstart = np.empty(n_batch * most + 1, np.int32), np.empty(n_batch * most + 1, np.int32)
-    idx = np.empty(n_batch * n_cols, np.int32)
-    binary, spikes = _spike_groups_nb(x.detach().numpy(), steps, gptr, gcode, gstart, idx)
+    arrays = _group_arrays(x.shape[0] // steps, x.shape[1], steps)
+    binary, spikes = _spike_groups_nb(x.detach().numpy(), steps, *arrays)
     if not binary or spikes > SPIKE_DENSITY_LIMIT * x.numel():
         return torch.nn.functional.linear(x, weight, bias)
-    groups = (steps, gptr, gcode, gstart, idx)
-    if _needs_graph(x, weight, *(() if bias is None else (bias,))):
+    return _grouped_linear(x, weight, bias, (steps, *arrays))
+
+
+def regular_spike_linear(
+    a: torch.Tensor, steps: int, threshold: float, weight: torch.Tensor, bias: torch.Tensor | None
+) -> torch.Tensor:
+    """``spike_linear(s, weight, bias, steps)`` of the regular spikes of activations ``a``
+    ``[B, K]``, ``s = regular_spikes(a, steps, threshold)`` as ``[steps * B, K]``, with ``a``
+    taken without a graph (the caller gives it its gradient, e.g. by
+    :func:`time_weighted_input`): the same value and weight and bias gradients, bit for bit.
+
+    Where :func:`spike_linear` would group the spikes (float32 on the CPU, at least
+    :data:`SPIKE_MIN_ROWS` rows, at most :data:`SPIKE_MAX_STEPS` steps and
+    :data:`SPIKE_DENSITY_LIMIT` spikes), the same groups are found from ``a`` directly, in one
+    compiled loop: the spikes (``steps * B * K`` floats, 5.7 MB for PopSAN's hexapod batch of
+    256) are never made, written and read back. Otherwise the spikes are made and multiplied as
+    :func:`spike_linear` would.
+    """
+    a = a.detach()
+    rows = steps * a.shape[0] if a.dim() == 2 else 0
+    if (
+        rows >= SPIKE_MIN_ROWS
+        and a.shape[1]
+        and 1 <= steps <= SPIKE_MAX_STEPS
+        and a.device.type == "cpu"
+        and a.dtype == weight.dtype == torch.float32
+    ):
+        a = a.contiguous()
+        arrays = _group_arrays(a.shape[0], a.shape[1], steps)
+        spikes = _regular_groups_nb(a.numpy(), steps, _constants(a, threshold), *arrays)
+        if spikes <= SPIKE_DENSITY_LIMIT * rows * a.shape[1]:
+            return _grouped_linear(None, weight, bias, (steps, *arrays))
+    x = regular_spikes(a, steps, threshold).view(rows, -1)
+    return spike_linear(x, weight, bias, steps)
+
+
+def _group_arrays(n_batch: int, n_cols: int, steps: int) -> tuple[np.ndarray, ...]:
+    """Empty ``(gptr, gcode, gstart, idx)`` of the capacities :func:`_spike_groups_nb` needs."""
+    most = n_batch * min(n_cols, (1 << steps) - 1) + 1
+    return (
+        np.empty(n_batch + 1, np.int32),
+        np.empty(most, np.int32),
+        np.empty(most, np.int32),
+        np.empty(n_batch * n_cols, np.int32),
+    )
+
+
+def _grouped_linear(x, weight, bias, groups):
+    """The spike product of ``groups`` (of the spikes ``x``, or None where they were never
+    made), with its gradients where a graph is recorded."""
+    if _needs_graph(weight, *(() if x is None else (x,)), *(() if bias is None else (bias,))):
         return _SpikeLinear.apply(x, weight, bias, groups)
     return _spike_product(groups, weight, bias)
 

@@ -10,10 +10,11 @@ Network, for ``T = timesteps`` steps per inference::
       --Linear--> CurrentLIF (act_dim * dec_pop) --PopulationDecoder--> [B, act_dim] --tanh-->
 
 Time batching: each ``nn.Linear`` in :attr:`PopSanActor.layers` is called once per inference,
-as a module, on the input spikes of all ``T`` steps at once, shape ``[T * B, in_features]``,
-time-major (row ``t * B + b`` is sample ``b`` at step ``t``); its forward hooks therefore see
-binary spikes of that shape. Each neuron module in :attr:`PopSanActor.neurons` receives the
-currents ``[T, B, n]`` and runs its recurrence fused over time (:mod:`.kernels`).
+as a module (layer 1 only where something observes it or the encoder, see below), on the
+input spikes of all ``T`` steps at once, shape ``[T * B, in_features]``, time-major (row
+``t * B + b`` is sample ``b`` at step ``t``); its forward hooks therefore see binary spikes of
+that shape. Each neuron module in :attr:`PopSanActor.neurons` receives the currents
+``[T, B, n]`` and runs its recurrence fused over time (:mod:`.kernels`).
 
 Spike products (fp32 mode, float32 on the CPU): every layer's input is binary spikes (the
 encoder's into layer 1 have density about 0.11 on the hexapod, the hidden layers' about 0.27),
@@ -24,7 +25,13 @@ the encoder is trained and nothing observes it (no hook on it, no instance ``for
 spikes reach layer 1 without a graph and
 :func:`.kernels.time_weighted_input` gives it its straight-through gradient from one
 ``[B, N] x [N, K]`` product instead of the ``[T * B, N] x [N, K]`` input gradient of layer 1
-and the encoder's backward recursion. Both reorder float32 sums only: the result equals the
+and the encoder's backward recursion. Whenever nothing observes the encoder and layer 1 (the
+deterministic encoder, no hook on either, no instance ``forward`` but layer 1's
+:class:`SpikeInputForward`: no operation counter), trained or not, the encoder's spikes are
+not made at all: layer 1's current comes from the
+activations by :func:`.kernels.regular_spike_linear` (the same value and gradients, bit for
+bit), and the encoder and layer 1 are not called as modules. The spike products and the
+time-weighted gradient reorder float32 sums only: the result equals the
 dense path within float32 rounding (a spike differs only where a membrane potential sits
 within that rounding of the threshold; tested in ``tests/agents/test_spike_products.py``).
 In float64 and off the CPU the layers multiply densely and the result is bit-for-bit the
@@ -89,7 +96,10 @@ class PopSanActor(CheckedNetwork):
     Attributes:
         encoder: :class:`.population.PopulationEncoder`, ``mean``/``std`` ``[obs_dim, enc_pop]``.
         layers: ``nn.ModuleList`` of the ``nn.Linear`` connection layers in order,
-            ``obs_dim * enc_pop -> hidden... -> act_dim * dec_pop``.
+            ``obs_dim * enc_pop -> hidden... -> act_dim * dec_pop``; each ``weight``
+            ``[out, in]`` is laid out input-major (the memory of ``weight.t().contiguous()``,
+            strides ``(1, out)``), the layout the spike products and the batch-1 pass read,
+            so no call copies it; its gradient and Adam's moments take the same layout.
         neurons: ``nn.ModuleList`` of the :class:`.neurons.CurrentLIF` after each layer.
         decoder: :class:`.population.PopulationDecoder`, ``weight`` ``[act_dim, dec_pop]``,
             ``bias`` ``[act_dim]``.
@@ -133,6 +143,8 @@ class PopSanActor(CheckedNetwork):
         self.decoder = PopulationDecoder(act_dim, dec_pop)
         sizes = (obs_dim * enc_pop, *hidden, act_dim * dec_pop)
         self.layers = nn.ModuleList(nn.Linear(a, b) for a, b in pairwise(sizes))
+        for layer in self.layers:  # input-major: the spike products read W^T row by row
+            layer.weight = nn.Parameter(layer.weight.detach().t().contiguous().t())
         self.neurons = nn.ModuleList(CurrentLIF(dc, dv, vth, surrogate) for _ in self.layers)
         self.precision = precision
 
@@ -149,13 +161,18 @@ class PopSanActor(CheckedNetwork):
         if self._small_batch_inference(obs):
             modules = (self.encoder, self.layers, self.neurons, self.decoder)
             return small_batch.pre_tanh(obs, *modules, self.timesteps)
-        if not self._encoder_gradient_by_time_weights(obs):
+        unseen = self._encoder_spikes_unseen(obs)
+        if not (unseen or self._encoder_gradient_by_time_weights(obs)):
             return self.decoder(run_layers(self.encoder(obs), self.layers, self.neurons))
-        first = self.layers[0]
-        a = self.encoder.activation(obs).reshape(obs.shape[0], -1)
-        spikes = self.encoder.spike_trains(a.detach())
-        current = first(spikes.view(-1, first.in_features))
-        current = kernels.time_weighted_input(current, a, first.weight, self.encoder.time_weights())
+        enc, first = self.encoder, self.layers[0]
+        a = enc.activation(obs).reshape(obs.shape[0], -1)
+        if unseen:
+            current = kernels.regular_spike_linear(
+                a, self.timesteps, enc.threshold, first.weight, first.bias
+            )
+        else:
+            current = first(enc.spike_trains(a.detach()).view(-1, first.in_features))
+        current = kernels.time_weighted_input(current, a, first.weight, enc.time_weights())
         spikes = self.neurons[0](current.view(self.timesteps, -1, first.out_features))
         return self.decoder(run_layers(spikes, self.layers[1:], self.neurons[1:]))
 
@@ -173,6 +190,30 @@ class PopSanActor(CheckedNetwork):
             and layer_precision(first) == "fp32"
             and "forward" not in enc.__dict__
             and not (enc._forward_hooks or enc._forward_pre_hooks)
+            and not (_global_forward_hooks or _global_forward_pre_hooks)
+        )
+
+    def _encoder_spikes_unseen(self, obs: torch.Tensor) -> bool:
+        """Whether nothing could see the encoder's spikes into layer 1 (module docstring), so
+        that layer 1's current comes from the receptive fields' activations directly
+        (:func:`.kernels.regular_spike_linear`): float32 on the CPU, the deterministic encoder
+        of its exact class and layer 1 an ``nn.Linear`` with its fp32
+        :class:`SpikeInputForward`, neither with a hook (its own or global) or another
+        instance ``forward`` (an operation counter's observer included)."""
+        enc, first = self.encoder, self.layers[0]
+        forward = first.__dict__.get("forward")
+        return (
+            obs.device.type == "cpu"
+            and obs.dtype == first.weight.dtype == torch.float32
+            and type(enc) is PopulationEncoder
+            and enc.spikes == "deterministic"
+            and "forward" not in enc.__dict__
+            and type(first) is nn.Linear
+            and type(forward) is SpikeInputForward
+            and forward.layer is first
+            and layer_precision(first) == "fp32"
+            and not (enc._forward_hooks or enc._forward_pre_hooks)
+            and not (first._forward_hooks or first._forward_pre_hooks)
             and not (_global_forward_hooks or _global_forward_pre_hooks)
         )
 

@@ -41,15 +41,16 @@ def _forward_nb(acts, enc, n_steps, weights, biases, lif, dec_w, dec_b, out, enc
     ``acts[b]`` (``[B, O * P]``); ``enc_out`` ``[T, B, O * P]`` and each of ``spikes_out``
     ``[T, B, N]`` get the encoder's and each layer's spikes.
 
-    ``enc`` = (threshold, ``n_steps``); ``weights``, ``biases``: each layer's ``[N, K]``
-    weight and ``[N]`` bias; ``lif`` ``[L, 4]`` = (dc, dv, vth, 1) per layer; ``dec_w``
-    ``[A, Pd]``, ``dec_b`` ``[A]``; every float array float32.
+    ``enc`` = (threshold, ``n_steps``); ``weights``, ``biases``: each layer's weight
+    transposed, ``[K, N]`` (PopSAN's input-major layout), and ``[N]`` bias; ``lif``
+    ``[L, 4]`` = (dc, dv, vth, 1) per layer; ``dec_w`` ``[A, Pd]``, ``dec_b`` ``[A]``; every
+    float array float32.
     """
     n_batch, n_in = acts.shape
     n_layers = len(weights)
     width = n_in
-    for w in weights:
-        width = max(width, w.shape[0])
+    for wt in weights:
+        width = max(width, wt.shape[1])
     threshold, steps = enc[0], enc[1]
     v_enc = np.empty(n_in, np.float32)
     s_in = np.empty(width, np.float32)  # the spikes into the next layer
@@ -75,29 +76,14 @@ def _forward_nb(acts, enc, n_steps, weights, biases, lif, dec_w, dec_b, out, enc
                 n += s_in[k] != 0
             enc_out[step, b] = s_in[:n_in]
             for layer in range(n_layers):
-                w, bias = weights[layer], biases[layer]
-                n_out = w.shape[0]
+                wt, bias = weights[layer], biases[layer]
+                n_out = wt.shape[1]
                 x = s_in  # the currents overwrite the input spikes (their indices are in idx)
-                j = 0
-                while j < n_out:  # four output rows at a time: one index read for four weights
-                    if j + 4 <= n_out:
-                        r0, r1, r2, r3 = w[j], w[j + 1], w[j + 2], w[j + 3]
-                        x0 = x1 = x2 = x3 = np.float32(0)
-                        for q in range(n):
-                            k = idx[q]
-                            x0 += r0[k]
-                            x1 += r1[k]
-                            x2 += r2[k]
-                            x3 += r3[k]
-                        x[j], x[j + 1], x[j + 2], x[j + 3] = x0, x1, x2, x3
-                        j += 4
-                    else:
-                        row = w[j]
-                        x0 = np.float32(0)
-                        for q in range(n):
-                            x0 += row[idx[q]]
-                        x[j] = x0
-                        j += 1
+                x[:n_out] = 0
+                for q in range(n):  # the weights of each input that spiked, row by row
+                    row = wt[idx[q]]
+                    for j in range(n_out):
+                        x[j] += row[j]
                 for j in range(n_out):
                     x[j] = bias[j] + x[j]
                 sl = s[layer]
@@ -112,7 +98,7 @@ def _forward_nb(acts, enc, n_steps, weights, biases, lif, dec_w, dec_b, out, enc
                     False,
                 )
                 n = 0
-                for j in range(w.shape[0]):
+                for j in range(n_out):
                     idx[n] = j
                     n += sl[j] != 0
             last = s[n_layers - 1]
@@ -154,7 +140,7 @@ def pre_tanh(
         _array(encoder.activation(obs)).reshape(batch, -1),
         enc,
         timesteps,
-        tuple(_array(layer.weight) for layer in layers),
+        tuple(_array(layer.weight.t()) for layer in layers),
         tuple(_array(layer.bias) for layer in layers),
         lif,
         _array(decoder.weight),

@@ -246,3 +246,83 @@ def test_a_global_hook_sees_the_encoder() -> None:
     finally:
         handle.remove()
     assert seen == [actor.encoder]
+
+
+def _activations(batch: int, cols: int, seed: int = 0) -> torch.Tensor:
+    generator = torch.Generator().manual_seed(seed)
+    return torch.rand(batch, cols, generator=generator) ** 4
+
+
+@pytest.mark.parametrize(
+    ("batch", "steps", "dtype", "scale"),
+    [
+        (64, 5, torch.float32, 1.0),  # grouped from the activations
+        (20, 7, torch.float32, 1.0),  # grouped, one group per code of 7 bits
+        (8, 5, torch.float32, 1.0),  # too few rows: made, then multiplied densely
+        (64, 9, torch.float32, 1.0),  # too many steps to group: made, summed row by row
+        (64, 5, torch.float32, 4.0),  # too many spikes: made, then multiplied densely
+        (64, 5, torch.float64, 1.0),  # float64: made, then multiplied densely
+    ],
+    ids=["grouped", "grouped-7", "few-rows", "steps-9", "dense", "float64"],
+)
+def test_regular_spike_linear_is_spike_linear_of_the_spikes_bit_for_bit(
+    batch: int, steps: int, dtype: torch.dtype, scale: float
+) -> None:
+    """The layer-1 current made from the activations (the spikes never stored where they are
+    grouped) is ``spike_linear`` of the encoder's spikes, value and gradients."""
+    torch.manual_seed(9)
+    a = (scale * _activations(batch, 90, seed=steps)).clamp(max=1).to(dtype)
+    layers = [nn.Linear(90, 24).to(dtype) for _ in range(2)]
+    layers[1].load_state_dict(layers[0].state_dict())
+    g = torch.randn(steps * batch, 24, dtype=dtype)
+    got = kernels.regular_spike_linear(a, steps, 0.999, layers[0].weight, layers[0].bias)
+    x = kernels.regular_spikes(a, steps, 0.999).reshape(steps * batch, 90)
+    want = kernels.spike_linear(x, layers[1].weight, layers[1].bias, steps)
+    assert torch.equal(got, want)
+    (got * g).sum().backward()
+    (want * g).sum().backward()
+    for mine, theirs in zip(layers[0].parameters(), layers[1].parameters(), strict=True):
+        assert torch.equal(mine.grad, theirs.grad)
+
+
+def test_popsan_layers_are_input_major_and_so_are_their_gradients() -> None:
+    """PopSAN's layer weights are laid out as their transposes, the layout the spike products
+    read; the weight gradients come in the same layout (autograd keeps them without a copy) and
+    Adam steps them as it does contiguous weights."""
+    torch.manual_seed(10)
+    actor = PopSanActor(12, 3, hidden=(64, 48))
+    twin = copy.deepcopy(actor)
+    for layer in twin.layers:
+        layer.weight = nn.Parameter(layer.weight.detach().contiguous())
+    obs = torch.randn(32, 12)
+    optimisers = [torch.optim.Adam(net.parameters(), lr=1e-3, fused=True) for net in (actor, twin)]
+    for _ in range(2):
+        for net, optimiser in zip((actor, twin), optimisers, strict=True):
+            optimiser.zero_grad(set_to_none=True)
+            net(obs).square().sum().backward()
+            optimiser.step()
+    for layer, other in zip(actor.layers, twin.layers, strict=True):
+        n_out = layer.out_features
+        assert layer.weight.stride() == layer.weight.grad.stride() == (1, n_out)
+        assert torch.equal(layer.weight, other.weight)
+
+
+def test_unseen_encoder_spikes_give_the_module_path_bit_for_bit() -> None:
+    """Layer 1's current from the activations (nothing observing the encoder or layer 1)
+    equals the path through the two modules, trained and without a graph."""
+    torch.manual_seed(11)
+    actor = PopSanActor(30, 4, hidden=(64, 48))
+    twin = copy.deepcopy(actor)
+    seen = []
+    twin.layers[0].register_forward_hook(lambda m, i, o: seen.append(i[0].shape))
+    obs = torch.randn(40, 30).clamp(-3, 3)
+    upstream = torch.randn(40, 4)
+    assert actor._encoder_spikes_unseen(obs) and not twin._encoder_spikes_unseen(obs)
+    out, grads = _run(actor, obs, upstream)
+    want, wants = _run(twin, obs, upstream)
+    assert torch.equal(out, want)
+    for name, grad in grads.items():
+        assert torch.equal(grad, wants[name]), name
+    with torch.no_grad():
+        assert torch.equal(actor(obs), twin(obs))
+    assert seen == [(5 * 40, 300)] * 2
