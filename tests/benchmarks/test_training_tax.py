@@ -30,19 +30,17 @@ import torch
 from snn_bench.agents.registry import agent_spec
 
 KNOWN_MISSES = {
-    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.388-0.400 x sac's env-steps/s on "
-    "the hexapod with other processes paused (target 0.45; 0.32-0.36 x before the spike "
-    "products grouped by spike pattern, 0.24-0.29 x before the spike products and fused "
-    "Adam), 2-core AMD EPYC with AVX2 only (no AVX512-BF16, no AMX), 2026-12-21. PopSAN's "
-    "work per gradient step is 24.8-25.6 ms against sac's whole step of 16.7-17.4 ms; 0.45 x "
-    "needs it near 19 ms. Not a measured ceiling: the dense input gradients take 5.9 ms of "
-    "it, the spike products and weight gradients about 10, the receptive fields 4.5, the "
-    "LIF loops 3 (tests/benchmarks/README.md)",
-    "td3-halfcheetah": "known miss: popsan-td3 in fp32 measured 0.59-0.63 x td3's env-steps/s "
-    "on HalfCheetah with other processes paused (target 0.65; 0.51-0.56 x before the spike "
-    "products), same machine, 2026-12-21: at batch 100 PopSAN's time is mostly per-call work "
-    "(kernels, encoder, LIF loops), which the spike products barely shorten (actor forward + "
-    "backward 7.3 -> 6.8 ms; unchanged by the grouping)",
+    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.37-0.44 x sac's env-steps/s on "
+    "the hexapod with other processes paused (target 0.45; 0.37-0.41 x before layer 1's current "
+    "came from the activations and the weights were laid out input-major, 0.32-0.36 x before "
+    "the grouped spike products, 0.24-0.29 x before the spike products and fused Adam), 2-core "
+    "AMD EPYC with AVX2 only (no AVX512-BF16, no AMX), 2026-12-21. Not a measured ceiling: the "
+    "weight gradients take 6.7 ms of PopSAN's step, the dense input gradients 6.1 (at this "
+    "core's GEMM peak), the spike products 4.1 with a graph (tests/benchmarks/README.md)",
+    "td3-halfcheetah": "known miss: popsan-td3 in fp32 measured 0.58-0.62 x td3's env-steps/s "
+    "on HalfCheetah with other processes paused (target 0.65; one run 0.77 x, with td3 itself "
+    "slow; 0.51-0.56 x before the spike products), same machine, 2026-12-21: at batch 100 "
+    "PopSAN's time is mostly per-call work (kernels, encoder, LIF loops)",
 }
 """Known-missed targets by case: expected to fail (strictly) when benchmarks run."""
 
