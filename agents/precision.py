@@ -106,7 +106,10 @@ class _Bf16Linear(torch.autograd.Function):
         xb, wb = ctx.saved_tensors
         gb = g.to(torch.bfloat16)
         gx = torch.mm(gb, wb).to(g.dtype) if ctx.needs_input_grad[0] else None
-        gw = torch.mm(gb.t(), xb).to(g.dtype) if ctx.needs_input_grad[1] else None
+        gw = None
+        if ctx.needs_input_grad[1]:  # in the weight's layout (PopSAN's are input-major)
+            input_major = wb.stride(0) == 1 and wb.shape[1] > 1
+            gw = (torch.mm(xb.t(), gb).t() if input_major else torch.mm(gb.t(), xb)).to(g.dtype)
         gbias = g.sum(0) if ctx.has_bias and ctx.needs_input_grad[2] else None
         return gx, gw, gbias
 

@@ -202,6 +202,26 @@ def test_registry_rejects_bad_and_non_spiking_precision() -> None:
 # ------------------------------------------------------------------------ bound (A): a layer
 
 
+def test_bf16_weight_gradient_comes_in_the_weights_layout() -> None:
+    """An input-major weight (PopSAN's layers) gets its bf16 gradient input-major, a contiguous
+    one contiguous (autograd keeps either without a copy), the same values within bfloat16's
+    rounding. Runs on any CPU: without bf16 units torch computes the products emulated."""
+    torch.manual_seed(1)
+    contiguous, input_major = nn.Linear(96, 40), nn.Linear(96, 40)
+    input_major.weight = nn.Parameter(contiguous.weight.detach().t().contiguous().t())
+    input_major.bias = nn.Parameter(contiguous.bias.detach().clone())
+    x = (torch.rand(70, 96) < 0.2).float()
+    g = torch.randn(70, 40)
+    for layer in (contiguous, input_major):
+        made = []  # the gradient as the product makes it, before autograd stores it
+        layer.weight.register_hook(lambda grad, made=made: made.append(grad.stride()))
+        bf16_linear(x, layer).backward(g)
+        assert made == [layer.weight.stride()]
+    torch.testing.assert_close(
+        input_major.weight.grad, contiguous.weight.grad, rtol=2e-2, atol=2e-2
+    )
+
+
 @needs_bf16
 @pytest.mark.parametrize("density", [0.05, 0.16, 0.5])
 def test_layer_currents_and_gradients_within_rounding_bound(density: float) -> None:

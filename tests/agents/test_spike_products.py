@@ -295,15 +295,19 @@ def test_popsan_layers_are_input_major_and_so_are_their_gradients() -> None:
     for layer in twin.layers:
         layer.weight = nn.Parameter(layer.weight.detach().contiguous())
     obs = torch.randn(32, 12)
+    made = []  # the weight gradients as the spike products make them, before autograd stores them
+    for layer in actor.layers:
+        layer.weight.register_hook(lambda grad: made.append(grad.stride()))
     optimisers = [torch.optim.Adam(net.parameters(), lr=1e-3, fused=True) for net in (actor, twin)]
     for _ in range(2):
         for net, optimiser in zip((actor, twin), optimisers, strict=True):
             optimiser.zero_grad(set_to_none=True)
             net(obs).square().sum().backward()
             optimiser.step()
+    strides = [(1, layer.out_features) for layer in actor.layers]
+    assert [layer.weight.stride() for layer in actor.layers] == strides
+    assert made == strides[::-1] * 2  # the backward pass meets the last layer first
     for layer, other in zip(actor.layers, twin.layers, strict=True):
-        n_out = layer.out_features
-        assert layer.weight.stride() == layer.weight.grad.stride() == (1, n_out)
         assert torch.equal(layer.weight, other.weight)
 
 
