@@ -1011,14 +1011,22 @@ def regular_spike_linear(
     :func:`time_weighted_input`): the same value and weight and bias gradients, bit for bit.
 
     Where :func:`spike_linear` would group the spikes (float32 on the CPU, at least
-    :data:`SPIKE_MIN_ROWS` rows, at most :data:`SPIKE_MAX_STEPS` steps and
+    :data:`SPIKE_MIN_ROWS` rows, at most :data:`SPIKE_MAX_STEPS` steps, a fraction of at most
     :data:`SPIKE_DENSITY_LIMIT` spikes), the same groups are found from ``a`` directly, in one
     compiled loop: the spikes (``steps * B * K`` floats, 5.7 MB for PopSAN's hexapod batch of
     256) are never made, written and read back. Otherwise the spikes are made and multiplied as
     :func:`spike_linear` would.
+
+    Raises:
+        ValueError: ``a`` is not 2-D or ``steps`` is not a positive int.
     """
+    if a.dim() != 2 or isinstance(steps, bool) or not isinstance(steps, int) or steps < 1:
+        raise ValueError(
+            f"regular_spike_linear: need activations [B, K] and steps >= 1, got shape "
+            f"{tuple(a.shape)} and steps {steps!r}"
+        )
     a = a.detach()
-    rows = steps * a.shape[0] if a.dim() == 2 else 0
+    rows = steps * a.shape[0]
     if (
         rows >= SPIKE_MIN_ROWS
         and a.shape[1]

@@ -28,12 +28,12 @@ spikes reach layer 1 without a graph and
 and the encoder's backward recursion. Whenever nothing observes the encoder and layer 1 (the
 deterministic encoder, no hook on either, no instance ``forward`` but layer 1's
 :class:`SpikeInputForward`: no operation counter), trained or not, the encoder's spikes are
-not made at all: layer 1's current comes from the
-activations by :func:`.kernels.regular_spike_linear` (the same value and gradients, bit for
-bit), and the encoder and layer 1 are not called as modules. The spike products and the
-time-weighted gradient reorder float32 sums only: the result equals the
-dense path within float32 rounding (a spike differs only where a membrane potential sits
-within that rounding of the threshold; tested in ``tests/agents/test_spike_products.py``).
+not made at all: layer 1's current comes from the activations by
+:func:`.kernels.regular_spike_linear` (the same value and gradients, bit for bit), and the
+encoder and layer 1 are not called as modules. The spike products and the time-weighted
+gradient reorder float32 sums only: the result equals the dense path within float32
+rounding (a spike differs only where a membrane potential sits within that rounding of the
+threshold; tested in ``tests/agents/test_spike_products.py``).
 In float64 and off the CPU the layers multiply densely and the result is bit-for-bit the
 step-by-step definition (tested in ``tests/agents/test_time_batching.py``).
 

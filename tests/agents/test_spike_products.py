@@ -330,3 +330,10 @@ def test_unseen_encoder_spikes_give_the_module_path_bit_for_bit() -> None:
     with torch.no_grad():
         assert torch.equal(actor(obs), twin(obs))
     assert seen == [(5 * 40, 300)] * 2
+
+
+@pytest.mark.parametrize(("shape", "steps"), [((5, 4, 3), 5), ((4, 3), 0), ((4, 3), 2.0)])
+def test_regular_spike_linear_rejects_bad_input(shape: tuple[int, ...], steps) -> None:
+    layer = nn.Linear(3, 2)
+    with pytest.raises(ValueError, match="regular_spike_linear"):
+        kernels.regular_spike_linear(torch.rand(shape), steps, 0.999, layer.weight, layer.bias)
