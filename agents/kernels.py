@@ -988,9 +988,7 @@ def spike_linear(
     (the standard bound of a sum in any order). Any other input (another dtype or device, real
     values, denser spikes, few rows) gets :func:`torch.nn.functional.linear`, bit for bit.
     """
-    if x.dim() != 2 or x.shape[0] < SPIKE_MIN_ROWS or not x.shape[1]:
-        return torch.nn.functional.linear(x, weight, bias)
-    if not (x.device.type == "cpu" and x.dtype == weight.dtype == torch.float32):
+    if x.dim() != 2 or not _groupable(x, x.shape[0], weight):
         return torch.nn.functional.linear(x, weight, bias)
     if not (1 <= steps <= SPIKE_MAX_STEPS and x.shape[0] % steps == 0):
         steps = 1
@@ -1027,13 +1025,7 @@ def regular_spike_linear(
         )
     a = a.detach()
     rows = steps * a.shape[0]
-    if (
-        rows >= SPIKE_MIN_ROWS
-        and a.shape[1]
-        and 1 <= steps <= SPIKE_MAX_STEPS
-        and a.device.type == "cpu"
-        and a.dtype == weight.dtype == torch.float32
-    ):
+    if steps <= SPIKE_MAX_STEPS and _groupable(a, rows, weight):
         a = a.contiguous()
         arrays = _group_arrays(a.shape[0], a.shape[1], steps)
         spikes = _regular_groups_nb(a.numpy(), steps, _constants(a, threshold), *arrays)
@@ -1041,6 +1033,18 @@ def regular_spike_linear(
             return _grouped_linear(None, weight, bias, (steps, *arrays))
     x = regular_spikes(a, steps, threshold).view(rows, -1)
     return spike_linear(x, weight, bias, steps)
+
+
+def _groupable(x: torch.Tensor, rows: int, weight: torch.Tensor) -> bool:
+    """Whether a 2-D spike input ``x`` (or the activations of one) for ``rows`` rows of
+    spikes may take the spike product: float32 on the CPU as ``weight``, at least
+    :data:`SPIKE_MIN_ROWS` rows, at least one input."""
+    return (
+        rows >= SPIKE_MIN_ROWS
+        and x.shape[1] > 0
+        and x.device.type == "cpu"
+        and x.dtype == weight.dtype == torch.float32
+    )
 
 
 def _group_arrays(n_batch: int, n_cols: int, steps: int) -> tuple[np.ndarray, ...]:

@@ -178,42 +178,43 @@ class PopSanActor(CheckedNetwork):
 
     def _encoder_gradient_by_time_weights(self, obs: torch.Tensor) -> bool:
         """Whether this call trains the encoder through :func:`.kernels.time_weighted_input`
-        (module docstring): a graph is being recorded, in float32 on the CPU, with layer 1 in
-        fp32 and nothing observing the encoder module (no hook of its own or global, no
-        instance ``forward``)."""
-        enc, first = self.encoder, self.layers[0]
+        (module docstring): a graph is being recorded and :meth:`_encoder_unobserved`."""
+        enc = self.encoder
         return (
             torch.is_grad_enabled()
             and (enc.mean.requires_grad or enc.std.requires_grad or obs.requires_grad)
-            and obs.device.type == "cpu"
-            and obs.dtype == first.weight.dtype == torch.float32
-            and layer_precision(first) == "fp32"
-            and "forward" not in enc.__dict__
-            and not (enc._forward_hooks or enc._forward_pre_hooks)
-            and not (_global_forward_hooks or _global_forward_pre_hooks)
+            and self._encoder_unobserved(obs)
         )
 
     def _encoder_spikes_unseen(self, obs: torch.Tensor) -> bool:
         """Whether nothing could see the encoder's spikes into layer 1 (module docstring), so
         that layer 1's current comes from the receptive fields' activations directly
-        (:func:`.kernels.regular_spike_linear`): float32 on the CPU, the deterministic encoder
-        of its exact class and layer 1 an ``nn.Linear`` with its fp32
-        :class:`SpikeInputForward`, neither with a hook (its own or global) or another
-        instance ``forward`` (an operation counter's observer included)."""
+        (:func:`.kernels.regular_spike_linear`): :meth:`_encoder_unobserved`, the deterministic
+        encoder of its exact class, and layer 1 an ``nn.Linear`` with its fp32
+        :class:`SpikeInputForward`, without a hook or another instance ``forward`` (an
+        operation counter's observer included)."""
         enc, first = self.encoder, self.layers[0]
         forward = first.__dict__.get("forward")
         return (
-            obs.device.type == "cpu"
-            and obs.dtype == first.weight.dtype == torch.float32
+            self._encoder_unobserved(obs)
             and type(enc) is PopulationEncoder
             and enc.spikes == "deterministic"
-            and "forward" not in enc.__dict__
             and type(first) is nn.Linear
             and type(forward) is SpikeInputForward
             and forward.layer is first
-            and layer_precision(first) == "fp32"
-            and not (enc._forward_hooks or enc._forward_pre_hooks)
             and not (first._forward_hooks or first._forward_pre_hooks)
+        )
+
+    def _encoder_unobserved(self, obs: torch.Tensor) -> bool:
+        """Float32 on the CPU, layer 1 in fp32, and nothing observing the encoder module (no
+        hook of its own or global, no instance ``forward``)."""
+        enc, first = self.encoder, self.layers[0]
+        return (
+            obs.device.type == "cpu"
+            and obs.dtype == first.weight.dtype == torch.float32
+            and layer_precision(first) == "fp32"
+            and "forward" not in enc.__dict__
+            and not (enc._forward_hooks or enc._forward_pre_hooks)
             and not (_global_forward_hooks or _global_forward_pre_hooks)
         )
 

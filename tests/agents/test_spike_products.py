@@ -34,11 +34,16 @@ def _spikes(rows: int, cols: int, density: float, seed: int = 0) -> torch.Tensor
     return (torch.rand(rows, cols, generator=generator) < density).float()
 
 
+def _activations(batch: int, cols: int, seed: int = 0) -> torch.Tensor:
+    """Activations ``[batch, cols]`` in ``[0, 1)``, most near 0 (as the encoder's)."""
+    generator = torch.Generator().manual_seed(seed)
+    return torch.rand(batch, cols, generator=generator) ** 4
+
+
 def _spike_trains(steps: int, batch: int, cols: int, seed: int = 0) -> torch.Tensor:
     """Regular spike trains ``[steps * batch, cols]`` (time-major), as PopSAN's encoder makes
     them: most inputs silent, an input that spikes mostly spiking at several steps."""
-    generator = torch.Generator().manual_seed(seed)
-    a = torch.rand(batch, cols, generator=generator) ** 4
+    a = _activations(batch, cols, seed)
     return kernels.regular_spikes(a, steps, 0.999).reshape(steps * batch, cols)
 
 
@@ -246,11 +251,6 @@ def test_a_global_hook_sees_the_encoder() -> None:
     finally:
         handle.remove()
     assert seen == [actor.encoder]
-
-
-def _activations(batch: int, cols: int, seed: int = 0) -> torch.Tensor:
-    generator = torch.Generator().manual_seed(seed)
-    return torch.rand(batch, cols, generator=generator) ** 4
 
 
 @pytest.mark.parametrize(
