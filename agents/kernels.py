@@ -92,10 +92,11 @@ def _flat(t: torch.Tensor) -> np.ndarray:
 _CHUNK = 1024
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _derivative(v, vth, kind, p, k, out):
     """``out[:m] = sigma'(v - vth)`` as :meth:`SpikeFunction.derivative` computes it;
-    ``p[k:k+4] = (one, param, pi/2 * param, param/2)``."""
+    ``p[k:k+4] = (one, param, pi/2 * param, param/2)``. Numpy's error model: the divisions
+    of the fast-sigmoid and arctan derivatives vectorise (no check for a zero divisor)."""
     one = p[k]
     if kind == 0:
         w = p[k + 1]
@@ -313,38 +314,53 @@ def _regular_backward_nb(gs, p, ga):  # p = (threshold,)
                 out[i] = out[i] + gvi
 
 
-@njit(cache=True, nogil=True)
-def _gauss_exponent_nb(obs, mean, std, p, q, keep):  # p = (-0.5, lowest); mean, std flat
-    """``q = -0.5 * ((obs[:, :, None] - mean) / std) ** 2`` with torch's operations, raised to
-    ``lowest`` where it is below (``keep`` 0 there, 1 elsewhere); ``q``, ``keep`` flat per
-    sample."""
-    mhalf, lowest = p[0], p[1]
-    n_obs = obs.shape[1]
-    pop = mean.shape[0] // n_obs
+@njit(cache=True, nogil=True, inline="always")
+def _repeat_row(row, pop, out):
+    """``out[i * pop + j] = row[i]``: an observation laid out as its population's neurons."""
+    for i in range(row.shape[0]):
+        for j in range(pop):
+            out[i * pop + j] = row[i]
+
+
+# The receptive-field kernels divide with numpy's error model (no check for a zero divisor,
+# which would stop LLVM vectorising the loop; a zero std gives inf/nan, as torch does) and
+# loop over the flat ``obs_dim * pop`` neurons, the observation repeated per neuron first
+# (a population of 10 is too short a loop to vectorise).
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _gauss_exponent_nb(obs, mean, std, p, q):  # p = (-0.5, lowest, -inf); mean, std flat
+    """``q = -0.5 * ((obs[:, :, None] - mean) / std) ** 2`` with torch's operations, ``-inf``
+    where it is below ``lowest`` (its ``exp`` is then exactly 0); ``q`` flat per sample."""
+    mhalf, lowest, minus_inf = p[0], p[1], p[2]
+    n_neurons = mean.shape[0]
+    o = np.empty(n_neurons, obs.dtype)
     for b in range(obs.shape[0]):
-        for i in range(n_obs):
-            o = obs[b, i]
-            for k in range(i * pop, (i + 1) * pop):
-                z = (o - mean[k]) / std[k]
-                qk = (z * z) * mhalf
-                q[b, k] = max(qk, lowest)
-                keep[b, k] = qk >= lowest
+        _repeat_row(obs[b], n_neurons // obs.shape[1], o)
+        qb = q[b]
+        for k in range(n_neurons):
+            z = (o[k] - mean[k]) / std[k]
+            qk = (z * z) * mhalf
+            qb[k] = minus_inf if qk < lowest else qk  # a nan stays nan, as in torch
 
 
-@njit(cache=True, nogil=True)
+@njit(cache=True, nogil=True, error_model="numpy")
 def _gauss_backward_nb(ga, a, obs, mean, std, p, g_d, g_std):  # p = (-0.5, 2)
     """Autograd's backward of ``exp(-0.5 * ((obs - mean) / std) ** 2)`` for the incoming
-    ``ga``, before the sums over the batch: ``g_d`` (w.r.t. ``obs - mean``) and ``g_std``."""
+    ``ga``, before the sums over the batch: ``g_d`` (w.r.t. ``obs - mean``) and ``g_std``
+    (``ga``, ``a``, ``g_d``, ``g_std`` flat per sample, ``mean``, ``std`` flat)."""
     mhalf, two = p[0], p[1]
-    for b in range(a.shape[0]):
-        for i in range(a.shape[1]):
-            o = obs[b, i]
-            for j in range(a.shape[2]):
-                s = std[i, j]
-                d = o - mean[i, j]
-                gz = ((ga[b, i, j] * a[b, i, j]) * mhalf) * (two * (d / s))
-                g_d[b, i, j] = gz / s
-                g_std[b, i, j] = (-gz) * ((d / s) / s)
+    n_neurons = mean.shape[0]
+    o = np.empty(n_neurons, obs.dtype)
+    for b in range(ga.shape[0]):
+        _repeat_row(obs[b], n_neurons // obs.shape[1], o)
+        gab, ab, gdb, gsb = ga[b], a[b], g_d[b], g_std[b]
+        for k in range(n_neurons):
+            s = std[k]
+            d = o[k] - mean[k]
+            gz = ((gab[k] * ab[k]) * mhalf) * (two * (d / s))
+            gdb[k] = gz / s
+            gsb[k] = (-gz) * ((d / s) / s)
 
 
 # Spike x weight products: a layer whose input is binary spikes adds up the weight rows of its
@@ -791,16 +807,14 @@ def _gauss_torch(obs: torch.Tensor, mean: torch.Tensor, std: torch.Tensor) -> to
 
 def _gauss_forward(obs, mean, std):
     q = torch.empty((obs.shape[0], *mean.shape), dtype=obs.dtype)
-    keep = torch.empty_like(q)
     _gauss_exponent_nb(
         obs.detach().numpy(),
         mean.detach().view(-1).numpy(),
         std.detach().view(-1).numpy(),
-        _constants(obs, -0.5, LOWEST_EXPONENT[obs.dtype]),
+        _constants(obs, -0.5, LOWEST_EXPONENT[obs.dtype], -math.inf),
         q.view(obs.shape[0], -1).numpy(),
-        keep.view(obs.shape[0], -1).numpy(),
     )
-    return q.exp_().mul_(keep)
+    return q.exp_()
 
 
 class _Gauss(torch.autograd.Function):
@@ -814,8 +828,16 @@ class _Gauss(torch.autograd.Function):
     def backward(ctx, ga):
         obs, mean, std, a = ctx.saved_tensors
         g_d, g_std = torch.empty_like(a), torch.empty_like(a)
-        arrays = (t.detach().contiguous().numpy() for t in (ga, a, obs, mean, std))
-        _gauss_backward_nb(*arrays, _constants(a, -0.5, 2.0), g_d.numpy(), g_std.numpy())
+        _gauss_backward_nb(
+            _flat(ga.contiguous()),
+            _flat(a),
+            obs.detach().numpy(),
+            mean.detach().view(-1).numpy(),
+            std.detach().view(-1).numpy(),
+            _constants(a, -0.5, 2.0),
+            _flat(g_d),
+            _flat(g_std),
+        )
         # autograd's reductions to the broadcast shapes (sum_to), as torch computes them
         g_obs = g_d.sum(-1) if ctx.needs_input_grad[0] else None
         return g_obs, (-g_d).sum(0), g_std.sum(0)

@@ -73,6 +73,31 @@ def test_receptive_fields_are_zero_below_the_lowest_exponent(dtype, backend):
     assert torch.isfinite(grad).all() and (grad[0, :2] != 0).all() and (grad[0, 2:] == 0).all()
 
 
+@pytest.mark.parametrize("dtype", [torch.float32, torch.float64])
+def test_receptive_fields_equal_the_torch_expression_bit_for_bit(dtype):
+    """The compiled loops (flat over a sample's neurons, so they vectorise) give the torch
+    expression's values and gradients bit for bit, at a size past any vector width and a
+    population of 10 (not a multiple of it), some exponents below the lowest; a zero
+    ``std`` at its mean gives nan as torch does, not an error."""
+    gen = torch.Generator().manual_seed(0)
+    obs = (2 * torch.randn(37, 13, generator=gen, dtype=dtype)).clamp(-3, 3)
+    mean = torch.linspace(-3, 3, 10, dtype=dtype).repeat(13, 1)
+    std = 0.05 + 0.5 * torch.rand(13, 10, generator=gen, dtype=dtype)
+    upstream = torch.randn(37, 13, 10, generator=gen, dtype=dtype)
+    results = []
+    for backend in ("numba", "torch"):
+        inputs = [t.clone().requires_grad_(True) for t in (obs, mean, std)]
+        a = kernels.gaussian_field(*inputs, backend)
+        results.append([a.detach(), *torch.autograd.grad(a, inputs, upstream)])
+    assert all(torch.equal(x, y) for x, y in zip(*results, strict=True))
+    a = results[0][0]
+    assert (a == 0).float().mean() > 0.01 and (a > 0).float().mean() > 0.5
+    at_mean = [torch.zeros(1, 1, dtype=dtype), torch.zeros(1, 2, dtype=dtype)]
+    for backend in ("numba", "torch"):
+        a = kernels.gaussian_field(*at_mean, torch.tensor([[0.0, 1.0]], dtype=dtype), backend)
+        assert torch.isnan(a[0, 0, 0]) and a[0, 0, 1] == 1
+
+
 def test_stochastic_encoder_rate_and_gradient():
     torch.manual_seed(0)
     enc = PopulationEncoder(1, pop=1, timesteps=4000, spikes="stochastic")
