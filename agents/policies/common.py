@@ -9,7 +9,8 @@ groups (so it survives SB3's learning-rate updates and is saved with the optimiz
 applied by step hooks, for any ``optimizer_class``.
 
 Optimiser: off-policy policies default to PyTorch's fused Adam (:data:`FUSED_ADAM`), the
-same update as SB3's default Adam within float32 rounding, several times faster a step.
+same update as SB3's default Adam within float32 rounding, several times faster a step; torch's
+Adam runs as :class:`InputMajorAdam` (no copy of an input-major weight's gradient).
 
 Input checks. The spiking networks validate what a user feeds them
 (:class:`..common.CheckedNetwork`); inside a policy that check belongs to ``predict``, not to
@@ -85,9 +86,11 @@ def make_optimizer(
     lr_schedule: Schedule,
 ) -> torch.optim.Optimizer:
     """``policy.optimizer_class`` over parameter groups ``(params, lr_scale)``, whose step
-    uses ``lr * lr_scale`` for each group whatever ``lr`` SB3 sets."""
+    uses ``lr * lr_scale`` for each group whatever ``lr`` SB3 sets; torch's Adam (SB3's
+    default) as :class:`InputMajorAdam`, the same update."""
     param_groups = [{"params": list(params), "lr_scale": scale} for params, scale in groups]
-    optimizer = policy.optimizer_class(
+    cls = policy.optimizer_class
+    optimizer = (InputMajorAdam if cls is torch.optim.Adam else cls)(
         [group for group in param_groups if group["params"]],
         lr=lr_schedule(1),
         **policy.optimizer_kwargs,
@@ -95,6 +98,27 @@ def make_optimizer(
     optimizer.register_step_pre_hook(_scale_lrs)
     optimizer.register_step_post_hook(_restore_lrs)
     return optimizer
+
+
+class InputMajorAdam(torch.optim.Adam):
+    """torch's Adam, stepping each 2-D parameter laid out input-major (the memory of a
+    contiguous transpose, as PopSAN's layer weights are: strides ``(1, rows)``) through the
+    transposed views of it, its gradient and its moments, which are contiguous: the same
+    elementwise update on the same memory, bit for bit (tested). torch's fused CPU kernel
+    (2.13) copies every non-contiguous gradient into a contiguous tensor it then leaves unused:
+    0.29 ms of a 0.56 ms actor step for PopSAN SAC on the hexapod (a 2-core AMD EPYC)."""
+
+    def _init_group(self, group, params, grads, exp_avgs, exp_avg_sqs, *rest):
+        has_complex = super()._init_group(group, params, grads, exp_avgs, exp_avg_sqs, *rest)
+        lists = [params, grads, exp_avgs, exp_avg_sqs]
+        if group["amsgrad"]:
+            lists.append(rest[0])  # max_exp_avg_sqs
+        for i, p in enumerate(params):
+            input_major = p.dim() == 2 and not p.is_contiguous() and p.t().is_contiguous()
+            if input_major and all(values[i].stride() == p.stride() for values in lists):
+                for values in lists:
+                    values[i] = values[i].t()
+        return has_complex
 
 
 FUSED_ADAM: dict[str, Any] = {"fused": True}

@@ -13,7 +13,7 @@ import gymnasium as gym
 import pytest
 import torch
 from snn_bench.agents import DnnSACPolicy, DnnTD3Policy, PopSanSACPolicy, PopSanTD3Policy
-from snn_bench.agents.policies.common import FUSED_ADAM
+from snn_bench.agents.policies.common import FUSED_ADAM, InputMajorAdam
 from snn_bench.agents.policies.on_policy import DnnPPOPolicy
 from stable_baselines3 import PPO, SAC, TD3
 
@@ -47,6 +47,7 @@ def test_off_policy_policies_default_to_fused_adam(name: str) -> None:
     model = _model(name)
     assert model.policy.optimizer_kwargs == FUSED_ADAM
     assert all(opt.defaults["fused"] for opt in _optimizers(model))
+    assert type(model.actor.optimizer) is InputMajorAdam
     explicit = _model(name, optimizer_kwargs={})
     assert not any(opt.defaults["fused"] for opt in _optimizers(explicit))
 
@@ -70,3 +71,36 @@ def test_fused_adam_learns_as_sb3s_within_rounding(name: str, one_thread) -> Non
     ):
         scale = float(b.abs().max()) or 1.0
         torch.testing.assert_close(a, b, rtol=0, atol=1e-6 * scale, msg=key)
+
+
+@pytest.mark.parametrize("fused", [True, False])
+@pytest.mark.parametrize("amsgrad", [False, True])
+def test_input_major_adam_is_adams_update_without_a_gradient_copy(fused, amsgrad) -> None:
+    """:class:`InputMajorAdam` steps an input-major weight (strides ``(1, rows)``) as torch's
+    Adam steps the same weight stored contiguously, bit for bit, its moments in the weight's
+    layout, and (fused) without copying the gradient, as torch's fused kernel does."""
+    gen = torch.Generator().manual_seed(0)
+    start = torch.randn(6, 40, generator=gen)
+    grads = [torch.randn(6, 40, generator=gen) for _ in range(3)]
+    kwargs = {"lr": 1e-2, "fused": fused, "amsgrad": amsgrad, "weight_decay": 0.1}
+    contiguous = torch.nn.Parameter(start.clone())
+    input_major = torch.nn.Parameter(start.t().contiguous().t())
+    reference = torch.optim.Adam([contiguous], **kwargs)
+    optimizer = InputMajorAdam([input_major], **kwargs)
+    for grad in grads:
+        contiguous.grad = grad.clone()
+        input_major.grad = grad.t().contiguous().t()
+        reference.step()
+        with torch.profiler.profile() as prof:
+            optimizer.step()
+        copies = [e.name for e in prof.events() if e.name == "aten::clone"]
+        assert not (fused and copies), copies  # torch's Adam: a clone of the gradient
+    assert input_major.stride() == (1, 6) and torch.equal(input_major, contiguous)
+    for key, value in optimizer.state[input_major].items():
+        assert torch.equal(value, reference.state[contiguous][key]), key
+        assert value.dim() < 2 or value.stride() == (1, 6), key
+    mixed, plain = torch.nn.Parameter(start.t().contiguous().t()), torch.nn.Parameter(start)
+    mixed.grad, plain.grad = grads[0].clone(), grads[0].clone()  # not in the weight's layout
+    InputMajorAdam([mixed], lr=1e-2).step()  # left to torch's loop as it is
+    torch.optim.Adam([plain], lr=1e-2).step()
+    assert mixed.stride() == (1, 6) and torch.equal(mixed, plain)
