@@ -19,10 +19,12 @@ The benchmarks of each group show the sides in pytest-benchmark's table.
 
 The TD3 benchmark also trains a third actor, :class:`_DenseTwin`: PopSAN's matrix products and
 nothing else (no encoder, neurons or decoder). Its ratio to the MLP, ``dense_twin_ratio`` in
-``extra_info``, is (up to the twin's own ReLUs) the most a time-batched PopSAN actor can reach
-in the same TD3 loop: the products are exact dense float32 ones, as bit-for-bit time batching
-requires. PopSAN's ratio to it, ``popsan_over_twin``, says how close the spiking parts come to
-costing nothing; both targets are asserted before anything about the twin itself.
+``extra_info``, is (up to the twin's own ReLUs) the most a time-batched PopSAN actor could reach
+in the same TD3 loop with dense products. PopSAN's ratio to it, ``popsan_over_twin``, says how
+close the spiking parts come to costing nothing. Since the spike products (issue 26: the sums of
+the weight rows of the inputs that spiked, fewer operations than the dense products at these
+spike densities) PopSAN may beat the twin (1.01 and 1.09 x measured on a 2-core AMD EPYC): the
+twin is a reference, no longer a ceiling.
 """
 
 from __future__ import annotations
@@ -243,6 +245,4 @@ def test_td3_popsan_actor_training(benchmark, td3):
         name: [layer.weight.shape for layer in td3[name].model.actor.mu.layers]
         for name in ("popsan", "twin")
     }
-    assert shapes["popsan"] == shapes["twin"], shapes  # the same matrix products
-    if not benchmark.disabled:
-        assert twin_s < popsan_s, "the dense twin does a subset of PopSAN's work: it is faster"
+    assert shapes["popsan"] == shapes["twin"], shapes  # the same matrix shapes

@@ -31,16 +31,17 @@ from snn_bench.agents.registry import agent_spec
 
 KNOWN_MISSES = {
     "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.37-0.44 x sac's env-steps/s on "
-    "the hexapod with other processes paused (target 0.45; 0.37-0.41 x before layer 1's current "
-    "came from the activations and the weights were laid out input-major, 0.32-0.36 x before "
-    "the grouped spike products, 0.24-0.29 x before the spike products and fused Adam), 2-core "
-    "AMD EPYC with AVX2 only (no AVX512-BF16, no AMX), 2026-12-21. Not a measured ceiling: the "
-    "weight gradients take 6.7 ms of PopSAN's step, the dense input gradients 6.1 (at this "
-    "core's GEMM peak), the spike products 4.1 with a graph (tests/benchmarks/README.md)",
-    "td3-halfcheetah": "known miss: popsan-td3 in fp32 measured 0.58-0.62 x td3's env-steps/s "
-    "on HalfCheetah with other processes paused (target 0.65; one run 0.77 x, with td3 itself "
-    "slow; 0.51-0.56 x before the spike products), same machine, 2026-12-21: at batch 100 "
-    "PopSAN's time is mostly per-call work (kernels, encoder, LIF loops)",
+    "the hexapod with other processes paused (target 0.45; 0.42-0.435 x in three of four runs "
+    "after the receptive fields vectorised and Adam stopped copying the input-major gradients, "
+    "2026-12-21; 0.32-0.36 x before the grouped spike products, 0.24-0.29 x before the spike "
+    "products and fused Adam), 2-core AMD EPYC with AVX2 only (no AVX512-BF16, no AMX). Not a "
+    "measured ceiling: the weight gradients and spike products, bound by the cache bandwidth "
+    "of their row additions, and the dense input gradients, at this core's GEMM peak, take "
+    "most of PopSAN's step (tests/benchmarks/README.md)",
+    "td3-halfcheetah": "known miss: popsan-td3 in fp32 measured 0.58-0.65 x td3's env-steps/s "
+    "on HalfCheetah with other processes paused (target 0.65; 0.645 x and one run 0.75 x, with "
+    "td3 itself slow, 2026-12-21; 0.51-0.56 x before the spike products), same machine: at "
+    "batch 100 PopSAN's time is mostly per-call work (kernels, encoder, LIF loops)",
 }
 """Known-missed targets by case: expected to fail (strictly) when benchmarks run."""
 
