@@ -106,7 +106,9 @@ class InputMajorAdam(torch.optim.Adam):
     transposed views of it, its gradient and its moments, which are contiguous: the same
     elementwise update on the same memory, bit for bit (tested). torch's fused CPU kernel
     (2.13) copies every non-contiguous gradient into a contiguous tensor it then leaves unused:
-    0.29 ms of a 0.56 ms actor step for PopSAN SAC on the hexapod (a 2-core AMD EPYC)."""
+    0.29 ms of a 0.56 ms actor step for PopSAN SAC on the hexapod (a 2-core AMD EPYC). It
+    rewrites the lists torch's private ``Adam._init_group`` fills (so a torch that changes that
+    method shows in ``tests/agents/test_fused_optimizer.py``)."""
 
     def _init_group(self, group, params, grads, exp_avgs, exp_avg_sqs, *rest):
         has_complex = super()._init_group(group, params, grads, exp_avgs, exp_avg_sqs, *rest)
