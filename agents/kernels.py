@@ -481,6 +481,27 @@ def _regular_groups_nb(a, steps, p, gptr, gcode, gstart, idx):  # p = (threshold
 
 
 @njit(cache=True, nogil=True, inline="always")
+def _sum_rows(o, m, src, rows, q, end):
+    """``o[:m] = sum of src[rows[i], :m] for i in [q, end)`` (0 if empty), in
+    :func:`_add_rows`' order: the first row, or the first eight added pairwise, written
+    rather than added to a zeroed ``o`` (no memset a row)."""
+    if q + 8 <= end:
+        w0, w1, w2, w3 = src[rows[q]], src[rows[q + 1]], src[rows[q + 2]], src[rows[q + 3]]
+        w4, w5, w6, w7 = src[rows[q + 4]], src[rows[q + 5]], src[rows[q + 6]], src[rows[q + 7]]
+        for j in range(m):
+            o[j] = ((w0[j] + w1[j]) + (w2[j] + w3[j])) + ((w4[j] + w5[j]) + (w6[j] + w7[j]))
+        _add_rows(o, m, src, rows, q + 8, end)
+    elif q < end:
+        w = src[rows[q]]
+        for j in range(m):
+            o[j] = w[j]
+        _add_rows(o, m, src, rows, q + 1, end)
+    else:
+        for j in range(m):
+            o[j] = 0
+
+
+@njit(cache=True, nogil=True, inline="always")
 def _add_rows(o, m, src, rows, q, end):
     """``o[:m] += sum of src[rows[i], :m] for i in [q, end)``, eight rows per pass, added
     pairwise before they reach ``o`` (one store per eight rows)."""
@@ -510,9 +531,7 @@ def _spike_product_nb(steps, gptr, gcode, gstart, idx, wt, bias, out):
     for b in range(n_batch):
         g0, g1 = gptr[b], gptr[b + 1]
         for g in range(g0, g1):
-            a = acc[g - g0]
-            a[:] = 0
-            _add_rows(a, n_out, wt, idx, gstart[g], gstart[g + 1])
+            _sum_rows(acc[g - g0], n_out, wt, idx, gstart[g], gstart[g + 1])
         for t in range(steps):
             o = out[t * n_batch + b]
             for j in range(n_out):
@@ -540,12 +559,17 @@ def _spike_weight_grad_nb(steps, gptr, gcode, gstart, idx, g, gwt):
         for q in range(gptr[b], gptr[b + 1]):
             c = gcode[q]
             r = sums[q]
-            r[:] = 0
+            first = True
             for t in range(steps):
                 if c >> t & 1:
                     src = g[t * n_batch + b]
-                    for j in range(n_out):
-                        r[j] += src[j]
+                    if first:  # written, not added to a zeroed row (no memset a row)
+                        for j in range(n_out):
+                            r[j] = src[j]
+                        first = False
+                    else:
+                        for j in range(n_out):
+                            r[j] += src[j]
     cptr = np.zeros(n_cols + 1, np.int64)
     for q in range(nnz):
         cptr[idx[q] + 1] += 1
@@ -559,9 +583,7 @@ def _spike_weight_grad_nb(steps, gptr, gcode, gstart, idx, g, gwt):
             rows[fill[k]] = q
             fill[k] += 1
     for k in range(n_cols):
-        o = gwt[k]
-        o[:] = 0
-        _add_rows(o, n_out, sums, rows, cptr[k], cptr[k + 1])
+        _sum_rows(gwt[k], n_out, sums, rows, cptr[k], cptr[k + 1])
 
 
 # ---------------------------------------------------------------- torch twins of the kernels
@@ -689,11 +711,15 @@ class _LIF(torch.autograd.Function):
         dc, dv, vth, sg, native = ctx.args
         if not native:
             return _lif_backward_torch(gs, x, dc, dv, vth, sg), None, None, None, None, None
-        gs = gs.contiguous()
-        gx = torch.empty_like(gs)
-        p = _constants(gs, dc, dv, vth, 1.0, *_surrogate_constants(sg))
-        _lif_backward_nb(_flat(gs), _flat(x), p, sg.kind, _flat(gx))
-        return gx, None, None, None, None, None
+        return _lif_backward(gs.contiguous(), x, dc, dv, vth, sg), None, None, None, None, None
+
+
+def _lif_backward(gs, x, dc, dv, vth, sg):
+    """The compiled LIF backward: the currents' gradient for the spikes' ``gs`` (contiguous)."""
+    gx = torch.empty_like(gs)
+    p = _constants(gs, dc, dv, vth, 1.0, *_surrogate_constants(sg))
+    _lif_backward_nb(_flat(gs), _flat(x), p, sg.kind, _flat(gx))
+    return gx
 
 
 def _if_forward(x, vth, to_zero, native):
@@ -826,21 +852,26 @@ class _Gauss(torch.autograd.Function):
 
     @staticmethod
     def backward(ctx, ga):
-        obs, mean, std, a = ctx.saved_tensors
-        g_d, g_std = torch.empty_like(a), torch.empty_like(a)
-        _gauss_backward_nb(
-            _flat(ga.contiguous()),
-            _flat(a),
-            obs.detach().numpy(),
-            mean.detach().view(-1).numpy(),
-            std.detach().view(-1).numpy(),
-            _constants(a, -0.5, 2.0),
-            _flat(g_d),
-            _flat(g_std),
-        )
-        # autograd's reductions to the broadcast shapes (sum_to), as torch computes them
-        g_obs = g_d.sum(-1) if ctx.needs_input_grad[0] else None
-        return g_obs, (-g_d).sum(0), g_std.sum(0)
+        return _gauss_backward(ga.contiguous(), *ctx.saved_tensors, ctx.needs_input_grad[0])
+
+
+def _gauss_backward(ga, obs, mean, std, a, obs_grad):
+    """The receptive fields' gradients ``(obs or None, mean, std)`` for the activations'
+    ``ga`` (contiguous), ``a`` the activations."""
+    g_d, g_std = torch.empty_like(a), torch.empty_like(a)
+    _gauss_backward_nb(
+        _flat(ga),
+        _flat(a),
+        obs.detach().numpy(),
+        mean.detach().view(-1).numpy(),
+        std.detach().view(-1).numpy(),
+        _constants(a, -0.5, 2.0),
+        _flat(g_d),
+        _flat(g_std),
+    )
+    # autograd's reductions to the broadcast shapes (sum_to), as torch computes them
+    g_obs = g_d.sum(-1) if obs_grad else None
+    return g_obs, (-g_d).sum(0), g_std.sum(0)
 
 
 def _spike_product(groups, weight, bias):
@@ -865,12 +896,17 @@ class _SpikeLinear(torch.autograd.Function):
         (weight,) = ctx.saved_tensors
         g = g.contiguous()
         gx = g.mm(weight) if ctx.needs_input_grad[0] else None
-        gw = None
-        if ctx.needs_input_grad[1]:
-            gw = torch.empty_like(weight)  # the weight's layout: autograd keeps it as is
-            _spike_weight_grad_nb(*ctx.groups, g.numpy(), gw.t().numpy())
+        gw = _spike_weight_grad(ctx.groups, g, weight) if ctx.needs_input_grad[1] else None
         gb = g.sum(0) if ctx.has_bias and ctx.needs_input_grad[2] else None
         return gx, gw, gb, None
+
+
+def _spike_weight_grad(groups, g, weight):
+    """The weight gradient of the spike product of ``groups`` for the output's ``g``
+    (contiguous), in the weight's layout (autograd keeps it as is)."""
+    gw = torch.empty_like(weight)
+    _spike_weight_grad_nb(*groups, g.numpy(), gw.t().numpy())
+    return gw
 
 
 class _TimeWeightedInput(torch.autograd.Function):
@@ -883,11 +919,17 @@ class _TimeWeightedInput(torch.autograd.Function):
     @staticmethod
     def backward(ctx, g):
         (weight,) = ctx.saved_tensors
-        steps = g.view(len(ctx.weights), -1, g.shape[-1])
-        combined = steps[-1] * ctx.weights[-1]
-        for t in range(len(ctx.weights) - 2, -1, -1):
-            combined = combined + steps[t] * ctx.weights[t]
-        return g, combined.mm(weight), None, None
+        return g, _time_weighted_grad(g, ctx.weights, weight), None, None
+
+
+def _time_weighted_grad(g, weights, weight):
+    """``(sum_t weights[t] g_t) @ weight`` for ``g`` ``[T * B, N]``
+    (:func:`time_weighted_input`)."""
+    steps = g.view(len(weights), -1, g.shape[-1])
+    combined = steps[-1] * weights[-1]
+    for t in range(len(weights) - 2, -1, -1):
+        combined = combined + steps[t] * weights[t]
+    return combined.mm(weight)
 
 
 # ----------------------------------------------------------------------------- entry points
@@ -1015,11 +1057,28 @@ def spike_linear(
     if not (1 <= steps <= SPIKE_MAX_STEPS and x.shape[0] % steps == 0):
         steps = 1
     x = x.contiguous()
-    arrays = _group_arrays(x.shape[0] // steps, x.shape[1], steps)
-    binary, spikes = _spike_groups_nb(x.detach().numpy(), steps, *arrays)
-    if not binary or spikes > SPIKE_DENSITY_LIMIT * x.numel():
+    groups = _spike_groups(x.detach(), steps)
+    if groups is None:
         return torch.nn.functional.linear(x, weight, bias)
-    return _grouped_linear(x, weight, bias, (steps, *arrays))
+    return _grouped_linear(x, weight, bias, groups)
+
+
+def _spike_groups(x, steps):
+    """The groups of the spikes of contiguous ``x`` ``[steps * B, K]`` (``steps`` dividing its
+    rows, at most :data:`SPIKE_MAX_STEPS`), or None if ``x`` holds a value other than 0 and 1
+    or more than :data:`SPIKE_DENSITY_LIMIT` ones."""
+    arrays = _group_arrays(x.shape[0] // steps, x.shape[1], steps)
+    binary, spikes = _spike_groups_nb(x.numpy(), steps, *arrays)
+    return (steps, *arrays) if binary and spikes <= SPIKE_DENSITY_LIMIT * x.numel() else None
+
+
+def _regular_groups(a, steps, threshold):
+    """The groups of the regular spikes of contiguous ``a`` ``[B, K]`` over ``steps`` steps
+    (at most :data:`SPIKE_MAX_STEPS`), or None if they would hold more than
+    :data:`SPIKE_DENSITY_LIMIT` ones."""
+    arrays = _group_arrays(a.shape[0], a.shape[1], steps)
+    spikes = _regular_groups_nb(a.numpy(), steps, _constants(a, threshold), *arrays)
+    return (steps, *arrays) if spikes <= SPIKE_DENSITY_LIMIT * steps * a.numel() else None
 
 
 def regular_spike_linear(
@@ -1048,11 +1107,9 @@ def regular_spike_linear(
     a = a.detach()
     rows = steps * a.shape[0]
     if steps <= SPIKE_MAX_STEPS and _groupable(a, rows, weight):
-        a = a.contiguous()
-        arrays = _group_arrays(a.shape[0], a.shape[1], steps)
-        spikes = _regular_groups_nb(a.numpy(), steps, _constants(a, threshold), *arrays)
-        if spikes <= SPIKE_DENSITY_LIMIT * rows * a.shape[1]:
-            return _grouped_linear(None, weight, bias, (steps, *arrays))
+        groups = _regular_groups(a.contiguous(), steps, threshold)
+        if groups is not None:
+            return _grouped_linear(None, weight, bias, groups)
     x = regular_spikes(a, steps, threshold).view(rows, -1)
     return spike_linear(x, weight, bias, steps)
 

@@ -37,6 +37,12 @@ threshold; tested in ``tests/agents/test_spike_products.py``).
 In float64 and off the CPU the layers multiply densely and the result is bit-for-bit the
 step-by-step definition (tested in ``tests/agents/test_time_batching.py``).
 
+A batch of at least :data:`.kernels.SPIKE_MIN_ROWS` rows over all steps, float32 on the CPU,
+with nothing observing any module (no hook, no operation counter), runs as
+:func:`.fused_batch.pre_tanh`: the same kernels in the same order without a module call, and
+one autograd node for the whole actor where a graph is recorded, the same values and
+gradients bit for bit (tested in ``tests/agents/test_fused_batch.py``).
+
 A few observations without a graph (an agent choosing its next action: fewer than
 :data:`.kernels.SPIKE_MIN_ROWS` rows over all steps, float32 on the CPU, nothing observing any
 module but an operation counter) run as :func:`.small_batch.pre_tanh`: the whole actor in one
@@ -54,7 +60,7 @@ import torch
 from torch import nn
 from torch.nn.modules.module import _global_forward_hooks, _global_forward_pre_hooks
 
-from . import kernels, small_batch
+from . import fused_batch, kernels, small_batch
 from .common import CheckedNetwork, check_sizes, run_layers, unobserved_forward
 from .neurons import CurrentLIF
 from .population import PopulationDecoder, PopulationEncoder
@@ -158,9 +164,13 @@ class PopSanActor(CheckedNetwork):
 
     def pre_tanh_batch(self, obs: torch.Tensor) -> torch.Tensor:
         """:meth:`pre_tanh` of a batch ``[batch, obs_dim]`` (no validation)."""
+        modules = (self.encoder, self.layers, self.neurons, self.decoder)
         if self._small_batch_inference(obs):
-            modules = (self.encoder, self.layers, self.neurons, self.decoder)
             return small_batch.pre_tanh(obs, *modules, self.timesteps)
+        if self._fused_batch(obs):
+            out = fused_batch.pre_tanh(obs.contiguous(), *modules, self.timesteps)
+            if out is not None:
+                return out
         unseen = self._encoder_spikes_unseen(obs)
         if not (unseen or self._encoder_gradient_by_time_weights(obs)):
             return self.decoder(run_layers(self.encoder(obs), self.layers, self.neurons))
@@ -225,19 +235,42 @@ class PopSanActor(CheckedNetwork):
         every module of its exact class, with no hook (its own or global) and no instance
         ``forward`` but the fp32 layers' :class:`SpikeInputForward`, each possibly under an
         observer (:data:`.common.OBSERVE`)."""
-        if obs.shape[0] * self.timesteps >= kernels.SPIKE_MIN_ROWS or obs.dtype != torch.float32:
-            return False
-        if obs.device.type != "cpu" or _global_forward_hooks or _global_forward_pre_hooks:
+        if obs.shape[0] * self.timesteps >= kernels.SPIKE_MIN_ROWS:
             return False
         if torch.is_grad_enabled() and (
             obs.requires_grad or any(p.requires_grad for p in self.parameters())
         ):
             return False
+        return self._plain_modules(obs, observed=True)
+
+    def _fused_batch(self, obs: torch.Tensor) -> bool:
+        """Whether this call runs as :func:`.fused_batch.pre_tanh` (its module docstring): at
+        least :data:`.kernels.SPIKE_MIN_ROWS` rows over all steps and
+        :meth:`_plain_modules`, nothing observed."""
+        return obs.shape[0] * self.timesteps >= kernels.SPIKE_MIN_ROWS and self._plain_modules(
+            obs, observed=False
+        )
+
+    def _plain_modules(self, obs: torch.Tensor, observed: bool) -> bool:
+        """A float32 CPU ``obs``, the deterministic encoder, and every module of its exact
+        class, with no hook (its own or global) and no instance ``forward`` but the fp32
+        layers' :class:`SpikeInputForward`; each possibly under an observer
+        (:data:`.common.OBSERVE`) where ``observed``."""
+        if obs.dtype != torch.float32 or obs.device.type != "cpu":
+            return False
+        if _global_forward_hooks or _global_forward_pre_hooks:
+            return False
         enc, dec, layers, neurons = self.encoder, self.decoder, self.layers, self.neurons
         if not (type(enc) is PopulationEncoder and type(dec) is PopulationDecoder):
             return False
+        if enc.mean.device.type != "cpu":
+            return False
+
+        def forward_of(module: nn.Module) -> object | None:
+            return unobserved_forward(module) if observed else module.__dict__.get("forward")
+
         for layer in layers:
-            forward = unobserved_forward(layer)
+            forward = forward_of(layer)
             if not (
                 type(layer) is nn.Linear
                 and type(forward) is SpikeInputForward
@@ -251,7 +284,7 @@ class PopSanActor(CheckedNetwork):
             enc.spikes == "deterministic"
             and enc.mean.dtype == enc.std.dtype == dec.weight.dtype == dec.bias.dtype == obs.dtype
             and all(type(n) is CurrentLIF for n in neurons)
-            and all(unobserved_forward(m) is None for m in plain)
+            and all(forward_of(m) is None for m in plain)
             and not any(m._forward_hooks or m._forward_pre_hooks for m in (*plain, *layers))
         )
 

@@ -83,3 +83,51 @@ def binary_grid():
                 p.copy_(torch.randint(-8, 9, p.shape, generator=generator) / 8)
 
     return set_on_grid
+
+
+@pytest.fixture
+def batch_sizes(monkeypatch):
+    """``batch_sizes(module)`` replaces ``module.pre_tanh`` (one of PopSAN's fast paths,
+    :mod:`snn_bench.agents.small_batch` or :mod:`snn_bench.agents.fused_batch`) by a spy and
+    returns the list of the batch sizes it is then called with."""
+
+    def spy_on(module) -> list[int]:
+        seen: list[int] = []
+        fast = module.pre_tanh
+
+        def spy(obs, *modules):
+            seen.append(obs.shape[0])
+            return fast(obs, *modules)
+
+        monkeypatch.setattr(module, "pre_tanh", spy)
+        return seen
+
+    return spy_on
+
+
+@pytest.fixture
+def observed_calls():
+    """``observed_calls(actor, obs)`` calls ``actor.pre_tanh(obs)`` in each of the ways that
+    PopSAN's fast paths must leave to the module path: a forward hook on a neuron, a global
+    forward pre-hook, an instance ``forward`` on layer 1, and (fresh actors of the same sizes)
+    the stochastic encoder and float64. The actor is left as it was."""
+    import torch
+    from snn_bench.agents import PopSanActor
+    from torch import nn
+
+    def call(actor, obs: torch.Tensor) -> None:
+        handle = actor.neurons[0].register_forward_hook(lambda m, i, o: None)
+        actor.pre_tanh(obs)
+        handle.remove()
+        handle = nn.modules.module.register_module_forward_pre_hook(lambda m, i: None)
+        actor.pre_tanh(obs)
+        handle.remove()
+        forward = actor.layers[0].forward
+        actor.layers[0].forward = lambda x: forward(x)
+        actor.pre_tanh(obs)
+        actor.layers[0].forward = forward
+        sizes = {"hidden": [layer.out_features for layer in actor.layers[:-1]]}
+        PopSanActor(actor.obs_dim, actor.act_dim, **sizes, encoder="stochastic").pre_tanh(obs)
+        PopSanActor(actor.obs_dim, actor.act_dim, **sizes).double().pre_tanh(obs.double())
+
+    return call

@@ -15,23 +15,14 @@ from __future__ import annotations
 import pytest
 import torch
 from snn_bench.agents import PopSanActor, kernels, small_batch
-from torch import nn
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 @pytest.fixture
-def calls(monkeypatch) -> list[int]:
+def calls(batch_sizes) -> list[int]:
     """The batch sizes :func:`small_batch.pre_tanh` was called with."""
-    seen: list[int] = []
-    compiled = small_batch.pre_tanh
-
-    def spy(obs, *modules):
-        seen.append(obs.shape[0])
-        return compiled(obs, *modules)
-
-    monkeypatch.setattr(small_batch, "pre_tanh", spy)
-    return seen
+    return batch_sizes(small_batch)
 
 
 def _on_a_grid(actor: PopSanActor, seed: int, binary_grid) -> PopSanActor:
@@ -67,27 +58,14 @@ def test_equals_the_module_path(obs_dim, act_dim, calls, binary_grid):
         assert actor(single).shape == (act_dim,)
 
 
-def test_the_module_path_takes_every_other_call(calls):
+def test_the_module_path_takes_every_other_call(calls, observed_calls):
     actor = PopSanActor(4, 2, hidden=(16,))
     obs = torch.randn(3, 4)
     actor.pre_tanh(obs)  # a graph: the parameters require gradients
     with torch.no_grad():
         actor.pre_tanh(torch.randn(13, 4))  # 13 x 5 steps >= SPIKE_MIN_ROWS
         assert 12 * actor.timesteps < kernels.SPIKE_MIN_ROWS
-        handle = actor.neurons[0].register_forward_hook(lambda m, i, o: None)
-        actor.pre_tanh(obs)
-        handle.remove()
-        handle = nn.modules.module.register_module_forward_pre_hook(lambda m, i: None)
-        actor.pre_tanh(obs)
-        handle.remove()
-        forward = actor.layers[0].forward
-        actor.layers[0].forward = lambda x: forward(x)
-        actor.pre_tanh(obs)
-        actor.layers[0].forward = forward
-        stochastic = PopSanActor(4, 2, hidden=(16,), encoder="stochastic")
-        stochastic.pre_tanh(obs)
-        double = PopSanActor(4, 2, hidden=(16,)).double()
-        double.pre_tanh(obs.double())
+        observed_calls(actor, obs)
         assert calls == []
         actor.pre_tanh(obs)
     assert calls == [3]

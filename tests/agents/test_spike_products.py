@@ -306,7 +306,7 @@ def test_popsan_layers_are_input_major_and_so_are_their_gradients() -> None:
             optimiser.step()
     strides = [(1, layer.out_features) for layer in actor.layers]
     assert [layer.weight.stride() for layer in actor.layers] == strides
-    assert made == strides[::-1] * 2  # the backward pass meets the last layer first
+    assert sorted(made) == sorted(strides * 2)  # each layer's, each step
     for layer, other in zip(actor.layers, twin.layers, strict=True):
         assert torch.equal(layer.weight, other.weight)
 

@@ -30,18 +30,18 @@ import torch
 from snn_bench.agents.registry import agent_spec
 
 KNOWN_MISSES = {
-    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.37-0.44 x sac's env-steps/s on "
-    "the hexapod with other processes paused (target 0.45; 0.42-0.435 x in three of four runs "
-    "after the receptive fields vectorised and Adam stopped copying the input-major gradients, "
-    "2026-12-21; 0.32-0.36 x before the grouped spike products, 0.24-0.29 x before the spike "
-    "products and fused Adam), 2-core AMD EPYC with AVX2 only (no AVX512-BF16, no AMX). Not a "
-    "measured ceiling: the weight gradients and spike products, bound by the cache bandwidth "
-    "of their row additions, and the dense input gradients, at this core's GEMM peak, take "
-    "most of PopSAN's step (tests/benchmarks/README.md)",
-    "td3-halfcheetah": "known miss: popsan-td3 in fp32 measured 0.58-0.65 x td3's env-steps/s "
-    "on HalfCheetah with other processes paused (target 0.65; 0.645 x and one run 0.75 x, with "
-    "td3 itself slow, 2026-12-21; 0.51-0.56 x before the spike products), same machine: at "
-    "batch 100 PopSAN's time is mostly per-call work (kernels, encoder, LIF loops)",
+    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.43-0.47 x sac's env-steps/s on "
+    "the hexapod with other processes paused (target 0.45; above it in 3 of 8 runs, "
+    "2026-12-21, fourth session, with the fused batch path in 0.427-0.443 x; 0.32-0.36 x before "
+    "the grouped spike products, 0.24-0.29 x before the spike products and fused Adam), 2-core "
+    "AMD EPYC with AVX2 only (no AVX512-BF16, no AMX). Not a measured ceiling: PopSAN's kernels "
+    "alone (their row additions bound by the cache, the dense input gradients at this core's "
+    "GEMM peak) would allow about 0.49 x (tests/benchmarks/README.md)",
+    "td3-halfcheetah": "known miss: popsan-td3 in fp32 measured 0.53-0.66 x td3's env-steps/s "
+    "on HalfCheetah with other processes paused (target 0.65; above it in 2 of 8 runs, "
+    "2026-12-21, fourth session: 0.616-0.661 x with the fused batch path; 0.51-0.56 x before "
+    "the spike products), same machine: at batch 100 PopSAN's time is mostly per-call work "
+    "(kernels, encoder, LIF loops)",
 }
 """Known-missed targets by case: expected to fail (strictly) when benchmarks run."""
 

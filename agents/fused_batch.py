@@ -1,0 +1,130 @@
+"""PopSAN's forward and backward over a training batch as one autograd node.
+
+The module path (:meth:`.popsan.PopSanActor.pre_tanh_batch`) calls the encoder, every layer
+and every neuron as a module, and records a graph of about twenty autograd nodes and views a
+call; at HalfCheetah's batch of 100 that bookkeeping is about as much time as its kernels.
+:func:`pre_tanh` runs the same kernels of :mod:`.kernels` in the same order without a module
+call or a graph (the receptive fields, layer 1's spike groups from the activations, each
+layer's grouped spike product and LIF loop, the hidden spikes' groups, the decoder's torch
+operations), and :class:`_Whole` is the one node whose backward runs their gradients (the
+decoder's, each LIF backward, the grouped weight gradients, the dense input gradients of
+layers 2 and up, layer 1's time-weighted gradient into the encoder and the receptive fields'
+backward): the same values and gradients as the module path, bit for bit (tested in
+``tests/agents/test_fused_batch.py``).
+
+:class:`.popsan.PopSanActor` takes it for float32 CPU batches of at least
+:data:`.kernels.SPIKE_MIN_ROWS` rows over all steps when nothing observes any of its modules
+(no hook, no operation counter, no instance ``forward`` but the fp32 layers'
+:class:`.popsan.SpikeInputForward`) and its encoder is the deterministic one. Where a layer's
+spikes are denser than :data:`.kernels.SPIKE_DENSITY_LIMIT` (the module path multiplies that
+layer densely), :func:`pre_tanh` returns None and the actor takes the module path.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import torch
+from torch import nn
+
+from . import kernels
+from .population import PopulationDecoder, PopulationEncoder
+
+
+@dataclass
+class _Run:
+    """What one forward leaves for the backward."""
+
+    a: torch.Tensor  # receptive-field activations [B, O, P]
+    rates: torch.Tensor  # the output population's rates [B, act_dim * pop]
+    currents: list[torch.Tensor]  # each layer's input currents [T, B, N]
+    groups: list[tuple]  # each layer's input spike groups
+    y: torch.Tensor  # the decoder output [B, act_dim]
+
+
+def _forward(obs: torch.Tensor, modules: tuple) -> _Run | None:
+    """The module path's forward, kernel by kernel, without a graph, for ``modules`` =
+    ``(encoder, layers, neurons, decoder, steps)``; None where a layer's spikes are too dense
+    for the spike product."""
+    encoder, layers, neurons, decoder, steps = modules
+    n = obs.shape[0]
+    a = kernels._gauss_forward(obs, encoder.mean, encoder.std)
+    groups = kernels._regular_groups(a.view(n, -1), steps, encoder.threshold)
+    all_groups, currents = [], []
+    for i, (layer, neuron) in enumerate(zip(layers, neurons, strict=True)):
+        if groups is None:
+            return None
+        all_groups.append(groups)
+        current = kernels._spike_product(groups, layer.weight, layer.bias).view(steps, n, -1)
+        currents.append(current)
+        spikes = kernels._lif_forward(current, neuron.dc, neuron.dv, neuron.vth, True)
+        if i + 1 < len(layers):
+            groups = kernels._spike_groups(spikes.view(steps * n, -1), steps)
+    rates = spikes.sum(0) / steps
+    y = (rates.view(-1, decoder.act_dim, decoder.pop) * decoder.weight).sum(-1) + decoder.bias
+    return _Run(a, rates, currents, all_groups, y)
+
+
+class _Whole(torch.autograd.Function):
+    """The whole actor as one node: inputs ``(run, modules, obs, mean, std, *params)``, the
+    output ``run.y``; the backward returns every input's gradient. The inputs are saved for
+    the backward, so that one changed in place in between raises autograd's error."""
+
+    @staticmethod
+    def forward(ctx, run, modules, obs, mean, std, *params):
+        ctx.run, ctx.modules = run, modules
+        ctx.save_for_backward(obs, mean, std, *params)
+        return run.y
+
+    @staticmethod
+    def backward(ctx, gy):
+        run, (encoder, layers, neurons, decoder, steps) = ctx.run, ctx.modules
+        obs, mean, std, *params = ctx.saved_tensors
+        weights, dec_weight = params[:-2:2], params[-2]
+        n = gy.shape[0]
+        rates = run.rates.view(-1, decoder.act_dim, decoder.pop)
+        # the decoder's autograd formulas: Add, Sum(-1), Mul, View, Div, Sum(0) backward
+        g_dec_w = (gy.unsqueeze(-1) * rates).sum(0)
+        g_dec_b = gy.sum(0)
+        g_rates = (gy.unsqueeze(-1) * dec_weight.detach()).view(n, -1) / steps
+        gs = g_rates.expand(steps, *g_rates.shape).contiguous()
+        grads: list[torch.Tensor] = []
+        for i in range(len(layers) - 1, -1, -1):
+            neuron = neurons[i]
+            g = kernels._lif_backward(
+                gs, run.currents[i], neuron.dc, neuron.dv, neuron.vth, neuron.surrogate
+            ).view(steps * n, -1)
+            weight = weights[i].detach()
+            grads[:0] = [kernels._spike_weight_grad(run.groups[i], g, weight), g.sum(0)]
+            if i:
+                gs = g.mm(weight).view(steps, n, -1)
+        ga = kernels._time_weighted_grad(g, encoder.time_weights(), weights[0].detach())
+        g_obs, g_mean, g_std = kernels._gauss_backward(
+            ga.view_as(run.a), obs, mean, std, run.a, ctx.needs_input_grad[2]
+        )
+        return None, None, g_obs, g_mean, g_std, *grads, g_dec_w, g_dec_b
+
+
+def pre_tanh(
+    obs: torch.Tensor,
+    encoder: PopulationEncoder,
+    layers: nn.ModuleList,
+    neurons: nn.ModuleList,
+    decoder: PopulationDecoder,
+    steps: int,
+) -> torch.Tensor | None:
+    """The decoder output for ``obs`` ``[B, obs_dim]`` (float32, CPU, contiguous), with one
+    autograd node where a graph is recorded; None where a layer's spikes are too dense for the
+    spike product (module docstring). The modules are the actor's, of their exact classes
+    (:class:`.population.PopulationEncoder` deterministic, :class:`.neurons.CurrentLIF`,
+    ``nn.Linear`` with a bias)."""
+    modules = (encoder, layers, neurons, decoder, steps)
+    with torch.no_grad():
+        run = _forward(obs, modules)
+    if run is None:
+        return None
+    params = [p for layer in layers for p in (layer.weight, layer.bias)]
+    inputs = (obs, encoder.mean, encoder.std, *params, decoder.weight, decoder.bias)
+    if not (torch.is_grad_enabled() and any(t.requires_grad for t in inputs)):
+        return run.y
+    return _Whole.apply(run, modules, *inputs)
