@@ -16,8 +16,8 @@ backward): the same values and gradients as the module path, bit for bit (tested
 :data:`.kernels.SPIKE_MIN_ROWS` rows over all steps when nothing observes any of its modules
 (no hook, no operation counter, no instance ``forward`` but the fp32 layers'
 :class:`.popsan.SpikeInputForward`) and its encoder is the deterministic one. Where a layer's
-spikes are denser than :data:`.kernels.SPIKE_DENSITY_LIMIT` (the module path multiplies that
-layer densely), :func:`pre_tanh` returns None and the actor takes the module path.
+spikes are denser than :data:`.kernels.SPIKE_DENSITY_LIMIT` it multiplies that layer densely,
+as the module path does, with autograd's formulas for its gradients.
 """
 
 from __future__ import annotations
@@ -38,31 +38,41 @@ class _Run:
     a: torch.Tensor  # receptive-field activations [B, O, P]
     rates: torch.Tensor  # the output population's rates [B, act_dim * pop]
     currents: list[torch.Tensor]  # each layer's input currents [T, B, N]
-    groups: list[tuple]  # each layer's input spike groups
+    groups: list[tuple | None]  # each layer's input spike groups (None: multiplied densely)
+    inputs: list[torch.Tensor | None]  # a densely multiplied layer's input spikes [T * B, K]
     y: torch.Tensor  # the decoder output [B, act_dim]
 
 
-def _forward(obs: torch.Tensor, modules: tuple) -> _Run | None:
+def _forward(obs: torch.Tensor, modules: tuple) -> _Run:
     """The module path's forward, kernel by kernel, without a graph, for ``modules`` =
-    ``(encoder, layers, neurons, decoder, steps)``; None where a layer's spikes are too dense
-    for the spike product."""
+    ``(encoder, layers, neurons, decoder, steps)``: a layer takes the spike product of its
+    input's groups, or, where its spikes are denser than :data:`.kernels.SPIKE_DENSITY_LIMIT`,
+    the dense product, as the module path's :func:`.kernels.spike_linear` does."""
     encoder, layers, neurons, decoder, steps = modules
     n = obs.shape[0]
     a = kernels._gauss_forward(obs, encoder.mean, encoder.std)
     groups = kernels._regular_groups(a.view(n, -1), steps, encoder.threshold)
-    all_groups, currents = [], []
+    spikes = None
+    run = _Run(a, None, [], [], [], None)
     for i, (layer, neuron) in enumerate(zip(layers, neurons, strict=True)):
-        if groups is None:
-            return None
-        all_groups.append(groups)
-        current = kernels._spike_product(groups, layer.weight, layer.bias).view(steps, n, -1)
-        currents.append(current)
-        spikes = kernels._lif_forward(current, neuron.dc, neuron.dv, neuron.vth, True)
+        x = None
+        if groups is not None:
+            current = kernels._spike_product(groups, layer.weight, layer.bias)
+        else:
+            if spikes is None:  # layer 1: the encoder's spikes, made
+                spikes = kernels.regular_spikes(a.view(n, -1), steps, encoder.threshold)
+            x = spikes.view(steps * n, -1)
+            current = torch.nn.functional.linear(x, layer.weight, layer.bias)
+        run.groups.append(groups)
+        run.inputs.append(x)
+        run.currents.append(current.view(steps, n, -1))
+        spikes = kernels._lif_forward(run.currents[-1], neuron.dc, neuron.dv, neuron.vth, True)
         if i + 1 < len(layers):
             groups = kernels._spike_groups(spikes.view(steps * n, -1), steps)
-    rates = spikes.sum(0) / steps
-    y = (rates.view(-1, decoder.act_dim, decoder.pop) * decoder.weight).sum(-1) + decoder.bias
-    return _Run(a, rates, currents, all_groups, y)
+    run.rates = spikes.sum(0) / steps
+    rates = run.rates.view(-1, decoder.act_dim, decoder.pop)
+    run.y = (rates * decoder.weight).sum(-1) + decoder.bias
+    return run
 
 
 class _Whole(torch.autograd.Function):
@@ -95,7 +105,11 @@ class _Whole(torch.autograd.Function):
                 gs, run.currents[i], neuron.dc, neuron.dv, neuron.vth, neuron.surrogate
             ).view(steps * n, -1)
             weight = weights[i].detach()
-            grads[:0] = [kernels._spike_weight_grad(run.groups[i], g, weight), g.sum(0)]
+            if run.groups[i] is None:  # a dense layer: autograd's formula of F.linear
+                g_weight = run.inputs[i].t().mm(g).t()
+            else:
+                g_weight = kernels._spike_weight_grad(run.groups[i], g, weight)
+            grads[:0] = [g_weight, g.sum(0)]
             if i:
                 gs = g.mm(weight).view(steps, n, -1)
         ga = kernels._time_weighted_grad(g, encoder.time_weights(), weights[0].detach())
@@ -112,17 +126,14 @@ def pre_tanh(
     neurons: nn.ModuleList,
     decoder: PopulationDecoder,
     steps: int,
-) -> torch.Tensor | None:
+) -> torch.Tensor:
     """The decoder output for ``obs`` ``[B, obs_dim]`` (float32, CPU, contiguous), with one
-    autograd node where a graph is recorded; None where a layer's spikes are too dense for the
-    spike product (module docstring). The modules are the actor's, of their exact classes
-    (:class:`.population.PopulationEncoder` deterministic, :class:`.neurons.CurrentLIF`,
-    ``nn.Linear`` with a bias)."""
+    autograd node where a graph is recorded (module docstring). The modules are the actor's,
+    of their exact classes (:class:`.population.PopulationEncoder` deterministic,
+    :class:`.neurons.CurrentLIF`, ``nn.Linear`` with a bias)."""
     modules = (encoder, layers, neurons, decoder, steps)
     with torch.no_grad():
         run = _forward(obs, modules)
-    if run is None:
-        return None
     params = [p for layer in layers for p in (layer.weight, layer.bias)]
     inputs = (obs, encoder.mean, encoder.std, *params, decoder.weight, decoder.bias)
     if not (torch.is_grad_enabled() and any(t.requires_grad for t in inputs)):

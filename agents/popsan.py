@@ -168,9 +168,7 @@ class PopSanActor(CheckedNetwork):
         if self._small_batch_inference(obs):
             return small_batch.pre_tanh(obs, *modules, self.timesteps)
         if self._fused_batch(obs):
-            out = fused_batch.pre_tanh(obs.contiguous(), *modules, self.timesteps)
-            if out is not None:
-                return out
+            return fused_batch.pre_tanh(obs.contiguous(), *modules, self.timesteps)
         unseen = self._encoder_spikes_unseen(obs)
         if not (unseen or self._encoder_gradient_by_time_weights(obs)):
             return self.decoder(run_layers(self.encoder(obs), self.layers, self.neurons))

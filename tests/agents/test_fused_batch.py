@@ -63,24 +63,27 @@ def test_the_module_path_takes_observed_and_other_calls(calls, observed_calls):
     assert calls == [20]
 
 
-def test_spikes_too_dense_for_the_spike_product_take_the_module_path(calls):
+@pytest.mark.parametrize("dense", [0, 2])
+def test_a_layer_too_dense_for_the_spike_product_multiplies_densely(dense, calls):
+    """Layer ``dense`` (index) gets spikes of density about 1 and is multiplied densely."""
     torch.manual_seed(0)
     actor = PopSanActor(5, 2, hidden=(32, 32))
     with torch.no_grad():
-        actor.layers[1].bias.fill_(10.0)  # layer 2's neurons fire at every step: density 1
+        if dense == 0:  # receptive fields as wide as the observations: dense spikes
+            actor.encoder.std.fill_(50.0)
+        else:  # layer 2's neurons fire at every step: layer 3's input has density 1
+            actor.layers[1].bias.fill_(10.0)
     obs = torch.randn(40, 5)
+    modules = (actor.encoder, actor.layers, actor.neurons, actor.decoder, actor.timesteps)
+    with torch.no_grad():
+        groups = fused_batch._forward(obs, modules).groups
+    assert [g is None for g in groups] == [i == dense for i in range(3)]
     fused, fused_grads = _run(actor, obs, module_path=False)
-    assert calls == [40]  # tried, gave None: the module path multiplied layer 3 densely
+    assert calls == [40]
     reference, grads = _run(actor, obs, module_path=True)
     assert torch.equal(fused, reference)
     for name, grad in grads.items():
         assert torch.equal(fused_grads[name], grad), name
-    assert (
-        fused_batch.pre_tanh(
-            obs, actor.encoder, actor.layers, actor.neurons, actor.decoder, actor.timesteps
-        )
-        is None
-    )
 
 
 def test_a_weight_changed_before_the_backward_raises():
