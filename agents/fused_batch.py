@@ -33,14 +33,14 @@ from .population import PopulationDecoder, PopulationEncoder
 
 @dataclass
 class _Run:
-    """What one forward leaves for the backward."""
+    """What one forward leaves for the backward (``rates`` and ``y`` set at its end)."""
 
     a: torch.Tensor  # receptive-field activations [B, O, P]
-    rates: torch.Tensor  # the output population's rates [B, act_dim * pop]
+    rates: torch.Tensor | None  # the output population's rates [B, act_dim * pop]
     currents: list[torch.Tensor]  # each layer's input currents [T, B, N]
     groups: list[tuple | None]  # each layer's input spike groups (None: multiplied densely)
     inputs: list[torch.Tensor | None]  # a densely multiplied layer's input spikes [T * B, K]
-    y: torch.Tensor  # the decoder output [B, act_dim]
+    y: torch.Tensor | None  # the decoder output [B, act_dim]
 
 
 def _forward(obs: torch.Tensor, modules: tuple) -> _Run:

@@ -22,14 +22,17 @@ def calls(batch_sizes) -> list[int]:
 
 
 def _run(actor: PopSanActor, obs: torch.Tensor, module_path: bool):
-    """The actor's output and every parameter's gradient of a fixed function of it."""
+    """The actor's output and the gradients of a fixed function of it: every parameter's and
+    the observation's."""
     handle = actor.decoder.register_forward_hook(lambda m, i, o: None) if module_path else None
     actor.zero_grad(set_to_none=True)
+    obs = obs.clone().requires_grad_()
     out = actor.pre_tanh(obs)
     (out * torch.linspace(-1, 1, out.shape[-1])).square().sum().backward()
     if handle is not None:
         handle.remove()
-    return out.detach(), {name: p.grad for name, p in actor.named_parameters()}
+    grads = {name: p.grad for name, p in actor.named_parameters()}
+    return out.detach(), {**grads, "observation": obs.grad}
 
 
 @pytest.mark.parametrize(
