@@ -30,16 +30,16 @@ import torch
 from snn_bench.agents.registry import agent_spec
 
 KNOWN_MISSES = {
-    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.43-0.47 x sac's env-steps/s on "
-    "the hexapod with other processes paused (target 0.45; above it in 3 of 8 runs, "
-    "2026-12-21, fourth session, with the fused batch path in 0.427-0.443 x; 0.32-0.36 x before "
+    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.42-0.47 x sac's env-steps/s on "
+    "the hexapod with other processes paused (target 0.45; above it in 3 of 11 runs, "
+    "2026-12-21, fourth session, with the fused batch path 0.416-0.443 x; 0.32-0.36 x before "
     "the grouped spike products, 0.24-0.29 x before the spike products and fused Adam), 2-core "
     "AMD EPYC with AVX2 only (no AVX512-BF16, no AMX). Not a measured ceiling: PopSAN's kernels "
     "alone (their row additions bound by the cache, the dense input gradients at this core's "
     "GEMM peak) would allow about 0.49 x (tests/benchmarks/README.md)",
-    "td3-halfcheetah": "known miss: popsan-td3 in fp32 measured 0.53-0.66 x td3's env-steps/s "
-    "on HalfCheetah with other processes paused (target 0.65; above it in 2 of 8 runs, "
-    "2026-12-21, fourth session: 0.616-0.661 x with the fused batch path; 0.51-0.56 x before "
+    "td3-halfcheetah": "known miss: popsan-td3 in fp32 measured 0.53-0.69 x td3's env-steps/s "
+    "on HalfCheetah with other processes paused (target 0.65; above it in 3 of 11 runs, "
+    "2026-12-21, fourth session: 0.576-0.693 x with the fused batch path; 0.51-0.56 x before "
     "the spike products), same machine: at batch 100 PopSAN's time is mostly per-call work "
     "(kernels, encoder, LIF loops)",
 }
