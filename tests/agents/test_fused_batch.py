@@ -43,6 +43,9 @@ def test_equals_the_module_path_bit_for_bit(obs_dim, act_dim, batch, calls):
     hidden = (256, 256) if obs_dim > 3 else (24, 5)
     actor = PopSanActor(obs_dim, act_dim, hidden=hidden)
     obs = 1.5 * torch.randn(batch, obs_dim)
+    modules = (actor.encoder, actor.layers, actor.neurons, actor.decoder, actor.timesteps)
+    with torch.no_grad():  # every layer takes the spike product here
+        assert all(g is not None for g in fused_batch._forward(obs, modules).groups)
     fused, fused_grads = _run(actor, obs, module_path=False)
     assert calls == [batch]
     assert type(actor.pre_tanh(obs).grad_fn).__name__ == "_WholeBackward"
