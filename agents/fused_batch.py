@@ -69,9 +69,8 @@ def _forward(obs: torch.Tensor, modules: tuple) -> _Run:
         spikes = kernels._lif_forward(run.currents[-1], neuron.dc, neuron.dv, neuron.vth, True)
         if i + 1 < len(layers):
             groups = kernels._spike_groups(spikes.view(steps * n, -1), steps)
-    run.rates = spikes.sum(0) / steps
-    rates = run.rates.view(-1, decoder.act_dim, decoder.pop)
-    run.y = (rates * decoder.weight).sum(-1) + decoder.bias
+    run.rates = decoder.rates(spikes)
+    run.y = decoder.readout(run.rates)
     return run
 
 

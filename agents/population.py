@@ -141,7 +141,15 @@ class PopulationDecoder(nn.Module):
         self.bias = nn.Parameter(torch.empty(act_dim).uniform_(-bound, bound))
 
     def forward(self, spikes: torch.Tensor) -> torch.Tensor:
-        rates = spikes.sum(0) / spikes.shape[0]
+        return self.readout(self.rates(spikes))
+
+    @staticmethod
+    def rates(spikes: torch.Tensor) -> torch.Tensor:
+        """The firing rates ``sum_t s_t / T`` ``[batch, act_dim * pop]`` of ``spikes``."""
+        return spikes.sum(0) / spikes.shape[0]
+
+    def readout(self, rates: torch.Tensor) -> torch.Tensor:
+        """``y`` ``[batch, act_dim]`` of the rates (the weighted sums above)."""
         return (rates.view(-1, self.act_dim, self.pop) * self.weight).sum(-1) + self.bias
 
     def count_ops(self, args: tuple, output: torch.Tensor) -> int:
