@@ -483,19 +483,29 @@ def _regular_groups_nb(a, steps, p, gptr, gcode, gstart, idx):  # p = (threshold
 @njit(cache=True, nogil=True, inline="always")
 def _sum_rows(o, m, src, rows, q, end):
     """``o[:m] = sum of src[rows[i], :m] for i in [q, end)`` (0 if empty), in
-    :func:`_add_rows`' order: the first row, or the first eight added pairwise, written
-    rather than added to a zeroed ``o`` (no memset a row)."""
-    if q + 8 <= end:
+    :func:`_add_rows`' order, its first pass (of eight, four, two or one rows, the most there
+    are) written rather than added to a zeroed ``o`` (no memset a row)."""
+    n = end - q
+    if n >= 8:
         w0, w1, w2, w3 = src[rows[q]], src[rows[q + 1]], src[rows[q + 2]], src[rows[q + 3]]
         w4, w5, w6, w7 = src[rows[q + 4]], src[rows[q + 5]], src[rows[q + 6]], src[rows[q + 7]]
         for j in range(m):
             o[j] = ((w0[j] + w1[j]) + (w2[j] + w3[j])) + ((w4[j] + w5[j]) + (w6[j] + w7[j]))
         _add_rows(o, m, src, rows, q + 8, end)
-    elif q < end:
+    elif n >= 4:
+        w0, w1, w2, w3 = src[rows[q]], src[rows[q + 1]], src[rows[q + 2]], src[rows[q + 3]]
+        for j in range(m):
+            o[j] = (w0[j] + w1[j]) + (w2[j] + w3[j])
+        _add_rows(o, m, src, rows, q + 4, end)
+    elif n >= 2:
+        w0, w1 = src[rows[q]], src[rows[q + 1]]
+        for j in range(m):
+            o[j] = w0[j] + w1[j]
+        _add_rows(o, m, src, rows, q + 2, end)
+    elif n == 1:
         w = src[rows[q]]
         for j in range(m):
             o[j] = w[j]
-        _add_rows(o, m, src, rows, q + 1, end)
     else:
         for j in range(m):
             o[j] = 0
@@ -503,73 +513,80 @@ def _sum_rows(o, m, src, rows, q, end):
 
 @njit(cache=True, nogil=True, inline="always")
 def _add_rows(o, m, src, rows, q, end):
-    """``o[:m] += sum of src[rows[i], :m] for i in [q, end)``, eight rows per pass, added
-    pairwise before they reach ``o`` (one store per eight rows)."""
+    """``o[:m] += sum of src[rows[i], :m] for i in [q, end)``: passes of eight rows, then one
+    of four, of two and of one for the rest, each pass's rows added pairwise before they reach
+    ``o`` (one load and store of ``o`` per pass)."""
     while q + 8 <= end:
         w0, w1, w2, w3 = src[rows[q]], src[rows[q + 1]], src[rows[q + 2]], src[rows[q + 3]]
         w4, w5, w6, w7 = src[rows[q + 4]], src[rows[q + 5]], src[rows[q + 6]], src[rows[q + 7]]
         for j in range(m):
             o[j] += ((w0[j] + w1[j]) + (w2[j] + w3[j])) + ((w4[j] + w5[j]) + (w6[j] + w7[j]))
         q += 8
-    while q < end:
+    if q + 4 <= end:
+        w0, w1, w2, w3 = src[rows[q]], src[rows[q + 1]], src[rows[q + 2]], src[rows[q + 3]]
+        for j in range(m):
+            o[j] += (w0[j] + w1[j]) + (w2[j] + w3[j])
+        q += 4
+    if q + 2 <= end:
+        w0, w1 = src[rows[q]], src[rows[q + 1]]
+        for j in range(m):
+            o[j] += w0[j] + w1[j]
+        q += 2
+    if q < end:
         w = src[rows[q]]
         for j in range(m):
             o[j] += w[j]
-        q += 1
 
 
 @njit(cache=True, nogil=True)
 def _spike_product_nb(steps, gptr, gcode, gstart, idx, wt, bias, out):
     """``out[t * B + b] = bias + the sums of wt[k] over the inputs k of each of sample b's
-    groups whose code has bit t`` (``wt`` is the weight transposed, ``[K, N]``)."""
+    groups whose code has bit t`` (``wt`` is the weight transposed, ``[K, N]``): each group's
+    rows summed once into ``acc`` (row 0 the bias), then each step's output summed from the
+    rows of ``acc`` it takes, listed in ``sel``."""
     n_rows, n_out = out.shape
     n_batch = n_rows // steps
     most = 1
     for b in range(n_batch):
         most = max(most, gptr[b + 1] - gptr[b])
-    acc = np.empty((most, n_out), out.dtype)
+    acc = np.empty((most + 1, n_out), out.dtype)
+    sel = np.empty(most + 1, np.int32)
+    for j in range(n_out):
+        acc[0, j] = bias[j]
+    sel[0] = 0
     for b in range(n_batch):
         g0, g1 = gptr[b], gptr[b + 1]
         for g in range(g0, g1):
-            _sum_rows(acc[g - g0], n_out, wt, idx, gstart[g], gstart[g + 1])
+            _sum_rows(acc[g - g0 + 1], n_out, wt, idx, gstart[g], gstart[g + 1])
         for t in range(steps):
-            o = out[t * n_batch + b]
-            for j in range(n_out):
-                o[j] = bias[j]
-            for g in range(g0, g1):
-                if gcode[g] >> t & 1:
-                    a = acc[g - g0]
-                    for j in range(n_out):
-                        o[j] += a[j]
+            n = 1
+            for g in range(g0, g1):  # branch-free: write always, advance if the code has bit t
+                sel[n] = g - g0 + 1
+                n += gcode[g] >> t & 1
+            _sum_rows(out[t * n_batch + b], n_out, acc, sel, 0, n)
 
 
 @njit(cache=True, nogil=True)
 def _spike_weight_grad_nb(steps, gptr, gcode, gstart, idx, g, gwt):
     """``gwt[k] = sum over the groups of input k of (the sum of g[t * B + b] over the steps t
     of the group's code)``: the weight gradient transposed, ``[K, N]``, each group's gradient
-    summed once (in ``sums``), the groups then gathered input by input (the CSR turned into
-    columns)."""
+    summed once (in ``sums``, from the rows of ``g`` its code takes, listed in ``sel``), the
+    groups then gathered input by input (the CSR turned into columns)."""
     n_rows, n_out = g.shape
     n_cols = gwt.shape[0]
     n_batch = n_rows // steps
     n_groups = gptr[n_batch]
     nnz = gstart[n_groups]
     sums = np.empty((n_groups, n_out), g.dtype)
+    sel = np.empty(steps, np.int32)
     for b in range(n_batch):
         for q in range(gptr[b], gptr[b + 1]):
             c = gcode[q]
-            r = sums[q]
-            first = True
+            n = 0
             for t in range(steps):
-                if c >> t & 1:
-                    src = g[t * n_batch + b]
-                    if first:  # written, not added to a zeroed row (no memset a row)
-                        for j in range(n_out):
-                            r[j] = src[j]
-                        first = False
-                    else:
-                        for j in range(n_out):
-                            r[j] += src[j]
+                sel[n] = t * n_batch + b
+                n += c >> t & 1
+            _sum_rows(sums[q], n_out, g, sel, 0, n)
     cptr = np.zeros(n_cols + 1, np.int64)
     for q in range(nnz):
         cptr[idx[q] + 1] += 1
