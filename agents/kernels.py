@@ -566,41 +566,63 @@ def _spike_product_nb(steps, gptr, gcode, gstart, idx, wt, bias, out):
             _sum_rows(out[t * n_batch + b], n_out, acc, sel, 0, n)
 
 
+_SUMS_BYTES = 256 * 1024
+"""The weight gradient's group sums are made and gathered in blocks of samples of about this
+many bytes, which stay in a core's L2 cache (512 KiB on the AMD EPYC measured) between the
+two (25 samples of PopSAN's hexapod batch, about 10 groups of 256 floats each): its three
+layers' weight gradients at batch 256 took 2.52 ms in blocks of 32 samples, 2.91 ms in one
+block (8 samples: 3.32 ms)."""
+
+
 @njit(cache=True, nogil=True)
 def _spike_weight_grad_nb(steps, gptr, gcode, gstart, idx, g, gwt):
     """``gwt[k] = sum over the groups of input k of (the sum of g[t * B + b] over the steps t
-    of the group's code)``: the weight gradient transposed, ``[K, N]``, each group's gradient
-    summed once (in ``sums``, from the rows of ``g`` its code takes, listed in ``sel``), the
-    groups then gathered input by input (the CSR turned into columns)."""
+    of the group's code)``: the weight gradient transposed, ``[K, N]``. Block by block of
+    samples (:data:`_SUMS_BYTES`), each group's gradient is summed once (in ``sums``, from
+    the rows of ``g`` its code takes, listed in ``sel``), then the block's groups are gathered
+    input by input (its CSR turned into columns) into ``gwt``: written by the first block,
+    added to by the others."""
     n_rows, n_out = g.shape
     n_cols = gwt.shape[0]
     n_batch = n_rows // steps
     n_groups = gptr[n_batch]
-    nnz = gstart[n_groups]
-    sums = np.empty((n_groups, n_out), g.dtype)
+    per_sample = max(1, n_groups // max(1, n_batch)) * n_out * g.itemsize
+    block = max(1, _SUMS_BYTES // per_sample)
+    most = 1
+    for b0 in range(0, n_batch, block):
+        most = max(most, gptr[min(b0 + block, n_batch)] - gptr[b0])
+    sums = np.empty((most, n_out), g.dtype)
     sel = np.empty(steps, np.int32)
-    for b in range(n_batch):
-        for q in range(gptr[b], gptr[b + 1]):
-            c = gcode[q]
-            n = 0
-            for t in range(steps):
-                sel[n] = t * n_batch + b
-                n += c >> t & 1
-            _sum_rows(sums[q], n_out, g, sel, 0, n)
-    cptr = np.zeros(n_cols + 1, np.int64)
-    for q in range(nnz):
-        cptr[idx[q] + 1] += 1
-    for k in range(n_cols):
-        cptr[k + 1] += cptr[k]
-    fill = cptr[:-1].copy()
-    rows = np.empty(nnz, np.int32)
-    for q in range(n_groups):
-        for i in range(gstart[q], gstart[q + 1]):
-            k = idx[i]
-            rows[fill[k]] = q
-            fill[k] += 1
-    for k in range(n_cols):
-        _sum_rows(gwt[k], n_out, sums, rows, cptr[k], cptr[k + 1])
+    cptr = np.empty(n_cols + 1, np.int64)
+    fill = np.empty(n_cols, np.int64)
+    rows = np.empty(gstart[n_groups], np.int32)
+    for b0 in range(0, max(n_batch, 1), block):
+        b1 = min(b0 + block, n_batch)
+        q0, q1 = gptr[b0], gptr[b1]
+        for b in range(b0, b1):
+            for q in range(gptr[b], gptr[b + 1]):
+                c = gcode[q]
+                n = 0
+                for t in range(steps):  # branch-free: write always, advance if c has bit t
+                    sel[n] = t * n_batch + b
+                    n += c >> t & 1
+                _sum_rows(sums[q - q0], n_out, g, sel, 0, n)
+        cptr[:] = 0
+        for i in range(gstart[q0], gstart[q1]):
+            cptr[idx[i] + 1] += 1
+        for k in range(n_cols):
+            cptr[k + 1] += cptr[k]
+            fill[k] = cptr[k]
+        for q in range(q0, q1):
+            for i in range(gstart[q], gstart[q + 1]):
+                k = idx[i]
+                rows[fill[k]] = q - q0
+                fill[k] += 1
+        for k in range(n_cols):
+            if b0 == 0:
+                _sum_rows(gwt[k], n_out, sums, rows, cptr[k], cptr[k + 1])
+            else:
+                _add_rows(gwt[k], n_out, sums, rows, cptr[k], cptr[k + 1])
 
 
 # ---------------------------------------------------------------- torch twins of the kernels

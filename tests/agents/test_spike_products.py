@@ -87,11 +87,14 @@ def test_spike_linear_equals_dense_on_a_grid(density: float, steps: int, binary_
 @pytest.mark.parametrize("steps", [1, 5])
 def test_spike_linear_within_the_rounding_bound_of_a_reordered_sum(steps: int) -> None:
     """The hexapod's layer 1 on spike trains of 5 steps, grouped by the steps at which each
-    input spikes (``steps=5``) or row by row (``steps=1``)."""
+    input spikes (``steps=5``) or row by row (``steps=1``); the weight gradient's group sums
+    span several blocks of samples (``kernels._SUMS_BYTES``)."""
     torch.manual_seed(2)
     layer = nn.Linear(1120, 256)
     x = _spike_trains(5, 128, 1120)
     assert 0.05 < float(x.mean()) < 0.3
+    n_groups = int(kernels._spike_groups(x, steps)[1][-1])
+    assert n_groups * 256 * 4 > 2 * kernels._SUMS_BYTES
     got = kernels.spike_linear(x, layer.weight, layer.bias, steps).double()
     exact = nn.functional.linear(x.double(), layer.weight.double(), layer.bias.double())
     n = x.sum(1, keepdim=True).double()
