@@ -29,21 +29,21 @@ import snn_bench.envs  # noqa: F401  (registers the SnnBench envs)
 import torch
 from snn_bench.agents.registry import agent_spec
 
-KNOWN_MISSES = {
-    "sac-hexapod": "known miss: popsan-sac in fp32 measured 0.42-0.47 x sac's env-steps/s on "
-    "the hexapod with other processes paused (target 0.45; above it in 3 of 11 runs, "
-    "2026-12-21, fourth session, with the fused batch path 0.416-0.443 x; 0.32-0.36 x before "
-    "the grouped spike products, 0.24-0.29 x before the spike products and fused Adam), 2-core "
-    "AMD EPYC with AVX2 only (no AVX512-BF16, no AMX). Not a measured ceiling: PopSAN's kernels "
-    "alone (their row additions bound by the cache, the dense input gradients at this core's "
-    "GEMM peak) would allow about 0.49 x (tests/benchmarks/README.md)",
-    "td3-halfcheetah": "known miss: popsan-td3 in fp32 measured 0.53-0.69 x td3's env-steps/s "
-    "on HalfCheetah with other processes paused (target 0.65; above it in 3 of 11 runs, "
-    "2026-12-21, fourth session: 0.576-0.693 x with the fused batch path; 0.51-0.56 x before "
-    "the spike products), same machine: at batch 100 PopSAN's time is mostly per-call work "
-    "(kernels, encoder, LIF loops)",
+STRADDLED = {
+    "sac-hexapod": "straddles its target: popsan-sac in fp32 measured 0.439-0.469 x sac's "
+    "env-steps/s on the hexapod with other processes paused (target 0.45; above it in 6 of 9 "
+    "runs, median 0.457, 2026-12-21, fifth session; the three below it came with sac itself "
+    "at 48.5-53.2 env-steps/s, the six above with 38.8-50.2), 2-core AMD EPYC with AVX2 only (no "
+    "AVX512-BF16, no AMX); 0.416-0.443 x the session before, 0.24-0.29 x before the spike "
+    "products. Not a measured ceiling: PopSAN's kernels alone would allow about 0.5 x "
+    "(tests/benchmarks/README.md)",
+    "td3-halfcheetah": "straddles its target: popsan-td3 in fp32 measured 0.621-0.698 x td3's "
+    "env-steps/s on HalfCheetah with other processes paused (target 0.65; above it in 6 of 9 "
+    "runs, median 0.671, 2026-12-21, fifth session; 0.53-0.69 x, above it in 3 of 11, the "
+    "session before; 0.51-0.56 x before the spike products), same machine",
 }
-"""Known-missed targets by case: expected to fail (strictly) when benchmarks run."""
+"""Targets by case that this CPU meets in some runs and misses in others: marked as expected
+to fail, not strictly, so that each run reports XPASS or XFAIL with its measured ratio."""
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
@@ -115,8 +115,8 @@ def test_training_popsan_fp32(benchmark, training, request):
     ``popsan-sac`` on the hexapod >= 0.45 x ``sac``, ``popsan-td3`` on HalfCheetah >= 0.65 x
     ``td3``."""
     case, runs = training
-    if case in KNOWN_MISSES and not benchmark.disabled:
-        request.applymarker(pytest.mark.xfail(reason=KNOWN_MISSES[case], strict=True))
+    if case in STRADDLED and not benchmark.disabled:
+        request.applymarker(pytest.mark.xfail(reason=STRADDLED[case], strict=False))
     target = CASES[case][-1]
     benchmark.pedantic(runs["spiking"].block, rounds=1)
     blocks = 1 if benchmark.disabled else 6
