@@ -569,9 +569,9 @@ def _spike_product_nb(steps, gptr, gcode, gstart, idx, wt, bias, out):
 _SUMS_BYTES = 256 * 1024
 """The weight gradient's group sums are made and gathered in blocks of samples of about this
 many bytes, which stay in a core's L2 cache (512 KiB on the AMD EPYC measured) between the
-two (25 samples of PopSAN's hexapod batch, about 10 groups of 256 floats each): its three
-layers' weight gradients at batch 256 took 2.52 ms in blocks of 32 samples, 2.91 ms in one
-block (8 samples: 3.32 ms)."""
+two: 25 samples of PopSAN's hexapod batch (about 10 groups of 256 floats a sample). Its three
+layers' weight gradients at batch 256 in blocks of 8, 16, 32 and 64 samples and in one block:
+3.32, 2.70, 2.52, 2.60 and 2.91 ms (AMD EPYC, one thread)."""
 
 
 @njit(cache=True, nogil=True)
