@@ -10,7 +10,10 @@ operations), and :class:`_Whole` is the one node whose backward runs their gradi
 decoder's, each LIF backward, the grouped weight gradients, the dense input gradients of
 layers 2 and up, layer 1's time-weighted gradient into the encoder and the receptive fields'
 backward): the same values and gradients as the module path, bit for bit (tested in
-``tests/agents/test_fused_batch.py``).
+``tests/agents/test_fused_batch.py``). The forward's kernels take the parameters' NumPy views
+kept by :mod:`.param_views` and write into NumPy arrays: making the views and the kernels'
+torch outputs call by call cost 90 of 910 us of HalfCheetah's forward at batch 100 (2-core AMD
+EPYC, AVX2, 2026-12-22).
 
 :class:`.popsan.PopSanActor` takes it for float32 CPU batches of at least
 :data:`.kernels.SPIKE_MIN_ROWS` rows over all steps when nothing observes any of its modules
@@ -24,10 +27,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import numpy as np
 import torch
 from torch import nn
 
-from . import kernels
+from . import kernels, param_views
 from .population import PopulationDecoder, PopulationEncoder
 
 
@@ -47,26 +51,34 @@ def _forward(obs: torch.Tensor, modules: tuple) -> _Run:
     """The module path's forward, kernel by kernel, without a graph, for ``modules`` =
     ``(encoder, layers, neurons, decoder, steps)``: a layer takes the spike product of its
     input's groups, or, where its spikes are denser than :data:`.kernels.SPIKE_DENSITY_LIMIT`,
-    the dense product, as the module path's :func:`.kernels.spike_linear` does."""
-    encoder, layers, neurons, decoder, steps = modules
+    the dense product, as the module path's :func:`.kernels.spike_linear` does. The kernels get
+    the parameters' NumPy views of :func:`.param_views.views` and write into arrays made here."""
+    encoder, layers, _, decoder, steps = modules
+    arrays = param_views.views(*modules)
     n = obs.shape[0]
-    a = kernels._gauss_forward(obs, encoder.mean, encoder.std)
-    groups = kernels._regular_groups(a.view(n, -1), steps, encoder.threshold)
+    q = np.empty((n, arrays.mean.shape[0]), np.float32)
+    kernels._gauss_exponent_nb(obs.detach().numpy(), arrays.mean, arrays.std, arrays.gauss, q)
+    a = torch.from_numpy(q).exp_()  # the receptive fields' activations, as _gauss_forward
+    groups = kernels._regular_groups(a, steps, encoder.threshold)
     spikes = None
-    run = _Run(a, None, [], [], [], None)
-    for i, (layer, neuron) in enumerate(zip(layers, neurons, strict=True)):
+    run = _Run(a.view(n, *encoder.mean.shape), None, [], [], [], None)
+    for i, layer in enumerate(layers):
         x = None
         if groups is not None:
-            current = kernels._spike_product(groups, layer.weight, layer.bias)
+            current = np.empty((steps * n, layer.out_features), np.float32)
+            kernels._spike_product_nb(*groups, arrays.weights[i], arrays.biases[i], current)
+            current = torch.from_numpy(current)
         else:
             if spikes is None:  # layer 1: the encoder's spikes, made
-                spikes = kernels.regular_spikes(a.view(n, -1), steps, encoder.threshold)
+                spikes = kernels.regular_spikes(a, steps, encoder.threshold)
             x = spikes.view(steps * n, -1)
             current = torch.nn.functional.linear(x, layer.weight, layer.bias)
         run.groups.append(groups)
         run.inputs.append(x)
         run.currents.append(current.view(steps, n, -1))
-        spikes = kernels._lif_forward(run.currents[-1], neuron.dc, neuron.dv, neuron.vth, True)
+        out = np.empty((steps, n * layer.out_features), np.float32)
+        kernels._lif_forward_nb(kernels._flat(current.view(steps, n, -1)), arrays.lif[i], out)
+        spikes = torch.from_numpy(out).view(steps, n, -1)
         if i + 1 < len(layers):
             groups = kernels._spike_groups(spikes.view(steps * n, -1), steps)
     run.rates = decoder.rates(spikes)
@@ -133,8 +145,10 @@ def pre_tanh(
     modules = (encoder, layers, neurons, decoder, steps)
     with torch.no_grad():
         run = _forward(obs, modules)
+    if not torch.is_grad_enabled():
+        return run.y
     params = [p for layer in layers for p in (layer.weight, layer.bias)]
     inputs = (obs, encoder.mean, encoder.std, *params, decoder.weight, decoder.bias)
-    if not (torch.is_grad_enabled() and any(t.requires_grad for t in inputs)):
+    if not any(t.requires_grad for t in inputs):
         return run.y
     return _Whole.apply(run, modules, *inputs)

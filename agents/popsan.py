@@ -261,29 +261,36 @@ class PopSanActor(CheckedNetwork):
         enc, dec, layers, neurons = self.encoder, self.decoder, self.layers, self.neurons
         if not (type(enc) is PopulationEncoder and type(dec) is PopulationDecoder):
             return False
-        if enc.mean.device.type != "cpu":
+        # the modules' own dicts, read directly: ``module.weight`` goes through
+        # ``nn.Module.__getattr__``, about 1 us a read, and this runs on every call
+        layer_list = list(layers._modules.values())
+        neuron_list = list(neurons._modules.values())
+        mean = enc._parameters["mean"]
+        if mean.device.type != "cpu":
             return False
 
         def forward_of(module: nn.Module) -> object | None:
             return unobserved_forward(module) if observed else module.__dict__.get("forward")
 
-        for layer in layers:
+        for layer in layer_list:
             forward = forward_of(layer)
+            params = layer._parameters
             if not (
                 type(layer) is nn.Linear
                 and type(forward) is SpikeInputForward
                 and forward.layer is layer
-                and layer.bias is not None
-                and layer.weight.dtype == layer.bias.dtype == torch.float32
+                and params["bias"] is not None
+                and params["weight"].dtype == params["bias"].dtype == torch.float32
             ):
                 return False
-        plain = (self, enc, dec, layers, neurons, *neurons)
+        plain = (self, enc, dec, layers, neurons, *neuron_list)
+        others = (mean, enc._parameters["std"], *dec._parameters.values())
         return (
             enc.spikes == "deterministic"
-            and enc.mean.dtype == enc.std.dtype == dec.weight.dtype == dec.bias.dtype == obs.dtype
-            and all(type(n) is CurrentLIF for n in neurons)
+            and all(p.dtype == obs.dtype for p in others)
+            and all(type(n) is CurrentLIF for n in neuron_list)
             and all(forward_of(m) is None for m in plain)
-            and not any(m._forward_hooks or m._forward_pre_hooks for m in (*plain, *layers))
+            and not any(m._forward_hooks or m._forward_pre_hooks for m in (*plain, *layer_list))
         )
 
     def _set_layer_precision(self, precision: str) -> None:
