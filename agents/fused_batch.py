@@ -53,8 +53,8 @@ def _forward(obs: torch.Tensor, modules: tuple) -> _Run:
     input's groups, or, where its spikes are denser than :data:`.kernels.SPIKE_DENSITY_LIMIT`,
     the dense product, as the module path's :func:`.kernels.spike_linear` does. The kernels get
     the parameters' NumPy views of :func:`.param_views.views` and write into arrays made here."""
-    encoder, layers, _, decoder, steps = modules
-    arrays = param_views.views(*modules)
+    encoder, layers, neurons, decoder, steps = modules
+    arrays = param_views.views(encoder, layers, neurons)
     n = obs.shape[0]
     q = np.empty((n, arrays.mean.shape[0]), np.float32)
     kernels._gauss_exponent_nb(obs.detach().numpy(), arrays.mean, arrays.std, arrays.gauss, q)

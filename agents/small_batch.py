@@ -6,16 +6,12 @@ over the spikes of ``T = 5`` steps), and the time went to the forty-odd tensor o
 kernel calls around it: 415 us against 55-75 us for a same-size MLP, on a 2-core AMD EPYC
 (AVX2). :func:`pre_tanh` runs the whole actor (receptive fields, regular spikes, every
 ``Linear -> CurrentLIF`` pair, the decoder) per sample and per step in one numba function,
-after the encoder's own receptive fields: the actor's whole batch-1 call took 234-279 us there;
-since :func:`pre_tanh` takes the parameters' kept NumPy views (:mod:`.param_views`) it takes
-55-85 us itself (141-171 us before) and the actor's call 145-176 us (``PopSanActor(17, 6)`` and
-``(112, 18)``, 2026-12-22).
+after the encoder's own receptive fields: 234-279 us there.
 
-The receptive fields are the encoder's own (the kernel and ``torch.exp`` of
-:meth:`.population.PopulationEncoder.activation`); the rest is the modules' arithmetic,
-operation for operation, in float32: the regular spikes, each layer's current as ``bias`` plus
-the weights of the inputs that spiked, the LIF update of :func:`.kernels.lif_sequence` (its own
-step function), the decoder's rates and weighted sums.
+The receptive fields are the encoder's own (:meth:`.population.PopulationEncoder.activation`);
+the rest is the modules' arithmetic, operation for operation, in float32: the regular spikes,
+each layer's current as ``bias`` plus the weights of the inputs that spiked, the LIF update of
+:func:`.kernels.lif_sequence` (its own step function), the decoder's rates and weighted sums.
 Only a current rounds differently from the module path: it adds its terms in another order
 than the matrix product (within float32 rounding, as :func:`.kernels.spike_linear`; exactly
 equal where every sum is exact, e.g. weights on a binary grid). A spike can therefore differ
@@ -35,9 +31,8 @@ import torch
 from numba import njit
 from torch import nn
 
-from . import param_views
 from .common import OBSERVE
-from .kernels import _gauss_exponent_nb, _lif_step
+from .kernels import _lif_step
 
 
 @njit(cache=True, nogil=True)
@@ -117,6 +112,10 @@ def _forward_nb(acts, enc, n_steps, weights, biases, lif, dec_w, dec_b, out, enc
             out[b, k] = y + dec_b[k]
 
 
+def _array(t: torch.Tensor) -> np.ndarray:
+    return np.ascontiguousarray(t.detach().numpy())
+
+
 def pre_tanh(
     obs: torch.Tensor,
     encoder: nn.Module,
@@ -130,47 +129,33 @@ def pre_tanh(
     instance ``forward`` is an observer (:data:`.common.OBSERVE`) is handed what its call would
     have seen, in the module path's order, except the currents, which are not kept: a layer's
     observer gets its input spikes and ``None`` for its output, a neuron's ``(None,)`` for its
-    input and its spikes. The parameters reach the loop as the NumPy views of
-    :func:`.param_views.views`."""
+    input and its spikes."""
     batch = obs.shape[0]
-    arrays = param_views.views(encoder, layers, neurons, decoder, timesteps)
-    q = np.empty((batch, arrays.mean.shape[0]), np.float32)
-    _gauss_exponent_nb(obs.detach().contiguous().numpy(), arrays.mean, arrays.std, arrays.gauss, q)
-    torch.from_numpy(q).exp_()  # the encoder's receptive fields, as kernels._gauss_forward
-    out = np.empty((batch, decoder.act_dim), np.float32)
-    enc_out = np.empty((timesteps, batch, q.shape[1]), np.float32)
-    spikes = tuple(np.empty((timesteps, batch, m.out_features), np.float32) for m in layers)
+    out = torch.empty((batch, decoder.act_dim), dtype=torch.float32)
+    enc_out = torch.empty((timesteps, batch, layers[0].in_features), dtype=torch.float32)
+    spikes = [torch.empty((timesteps, batch, m.out_features), dtype=torch.float32) for m in layers]
+    lif = np.array([(n.dc, n.dv, n.vth, 1.0) for n in neurons], dtype=np.float32)
+    enc = np.array((encoder.threshold, timesteps), dtype=np.float32)
     _forward_nb(
-        q,
-        arrays.encoder_steps,
+        _array(encoder.activation(obs)).reshape(batch, -1),
+        enc,
         timesteps,
-        arrays.weights,
-        arrays.biases,
-        arrays.lif,
-        arrays.decoder_weight,
-        arrays.decoder_bias,
-        out,
-        enc_out,
-        spikes,
+        tuple(_array(layer.weight.t()) for layer in layers),
+        tuple(_array(layer.bias) for layer in layers),
+        lif,
+        _array(decoder.weight),
+        _array(decoder.bias),
+        out.numpy(),
+        enc_out.numpy(),
+        tuple(t.numpy() for t in spikes),
     )
-    modules = (encoder, *layers, *neurons, decoder)
-    if any(getattr(m.__dict__.get("forward"), OBSERVE, None) is not None for m in modules):
-        _observe_all(encoder, layers, neurons, decoder, obs, enc_out, spikes, out)
-    return torch.from_numpy(out)
-
-
-def _observe_all(encoder, layers, neurons, decoder, obs, enc_out, spikes, out) -> None:
-    """Hand each observed module what its call would have seen (:func:`pre_tanh`)."""
-    timesteps, batch = enc_out.shape[:2]
-    enc_out = torch.from_numpy(enc_out)
-    spikes = [torch.from_numpy(s) for s in spikes]
-    out = torch.from_numpy(out)
     _observe(encoder, (obs,), enc_out)
     inputs = [enc_out, *spikes[:-1]]
     for layer, neuron, x, s in zip(layers, neurons, inputs, spikes, strict=True):
         _observe(layer, (x.view(timesteps * batch, -1),), None)
         _observe(neuron, (None,), s)
     _observe(decoder, (spikes[-1],), out)
+    return out
 
 
 def _observe(module: nn.Module, args: tuple, output: torch.Tensor | None) -> None:

@@ -1,18 +1,17 @@
-"""PopSAN's compiled paths follow every change of its parameters through their kept views.
+"""PopSAN's fused batch path follows every change of its parameters through its kept views.
 
 :func:`snn_bench.agents.param_views.views` keeps NumPy views of an actor's parameters between
-calls of :func:`snn_bench.agents.small_batch.pre_tanh` (batch 1 here) and
-:func:`snn_bench.agents.fused_batch.pre_tanh` (batch 40: 200 rows over 5 steps). Whatever
-changes a parameter -- in place, with new memory, in another layout, a neuron's constant --
-the next call must equal the module path's (a forward hook on the decoder sends a call there).
-Weights on a binary grid make every sum exact, so both paths agree bit for bit.
+calls of :func:`snn_bench.agents.fused_batch.pre_tanh` (batch 40 here: 200 rows over 5 steps).
+Whatever changes a parameter -- in place, with new memory, in another layout, a neuron's
+constant -- the next call must equal the module path's (a forward hook on the decoder sends a
+call there), bit for bit.
 """
 
 from __future__ import annotations
 
 import pytest
 import torch
-from snn_bench.agents import PopSanActor, fused_batch, param_views, small_batch
+from snn_bench.agents import PopSanActor, fused_batch, param_views
 
 pytestmark = pytest.mark.usefixtures("one_thread")
 
@@ -25,33 +24,18 @@ def _module_path(actor: PopSanActor, obs: torch.Tensor) -> torch.Tensor:
         handle.remove()
 
 
-@pytest.fixture(params=[1, 40], ids=["small-batch", "fused-batch"])
-def batch(request, batch_sizes) -> tuple[int, list[int]]:
-    """A batch size and the list of the batch sizes its compiled path was called with."""
-    size = request.param
-    return size, batch_sizes(small_batch if size == 1 else fused_batch)
-
-
-def _grid_actor(binary_grid) -> PopSanActor:
-    actor = PopSanActor(5, 2, hidden=(32,))
-    generator = torch.Generator().manual_seed(3)
-    for part in (*actor.layers, actor.decoder):
-        binary_grid(part, generator)
-    return actor
-
-
 def _agrees(actor: PopSanActor, obs: torch.Tensor) -> None:
-    fast, reference = actor.pre_tanh(obs), _module_path(actor, obs)
-    torch.testing.assert_close(fast, reference, rtol=1e-6, atol=1e-6)  # the decoder's rounding
+    assert torch.equal(actor.pre_tanh(obs), _module_path(actor, obs))
 
 
 @torch.no_grad()
-def test_follows_every_change_of_the_parameters(batch, binary_grid):
-    size, calls = batch
-    actor = _grid_actor(binary_grid)
-    obs = 1.5 * torch.randn(size, 5, generator=torch.Generator().manual_seed(4))
+def test_follows_every_change_of_the_parameters(batch_sizes):
+    calls = batch_sizes(fused_batch)
+    torch.manual_seed(3)
+    actor = PopSanActor(5, 2, hidden=(32,))
+    obs = 1.5 * torch.randn(40, 5, generator=torch.Generator().manual_seed(4))
     _agrees(actor, obs)
-    modules = (actor.encoder, actor.layers, actor.neurons, actor.decoder, actor.timesteps)
+    modules = (actor.encoder, actor.layers, actor.neurons)
     kept = param_views.views(*modules)
     assert param_views.views(*modules) is kept  # nothing changed: the same views
 
@@ -76,4 +60,4 @@ def test_follows_every_change_of_the_parameters(batch, binary_grid):
     second.weight.mul_(0.5)  # in place in that layout: copied on every call, never kept
     _agrees(actor, obs)
     assert param_views.views(*modules) is not param_views.views(*modules)
-    assert len(calls) == 6 and set(calls) == {size}
+    assert calls == [40] * 6
