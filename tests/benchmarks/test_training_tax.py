@@ -30,15 +30,15 @@ import torch
 from snn_bench.agents.registry import agent_spec
 
 STRADDLED = {
-    "sac-hexapod": "straddles its target: popsan-sac in fp32 measured 0.426-0.476 x sac's "
-    "env-steps/s on the hexapod with other processes paused (target 0.45; at or above it in 12 "
-    "of 19 runs over the fifth to eighth sessions of 2026-12-21/22, lowest when the core ran "
+    "sac-hexapod": "straddles its target: popsan-sac in fp32 measured 0.426-0.484 x sac's "
+    "env-steps/s on the hexapod with other processes paused (target 0.45; at or above it in 14 "
+    "of 25 runs over the fifth to ninth sessions of 2026-12-21/22, lowest when the core ran "
     "fastest), 2-core AMD EPYC with AVX2 only (no AVX512-BF16, no AMX); 0.24-0.29 x before the "
     "spike products. Not a measured ceiling: PopSAN's kernels and GEMMs alone would allow about "
     "0.46-0.49 x (tests/benchmarks/README.md)",
     "td3-halfcheetah": "straddles its target: popsan-td3 in fp32 measured 0.603-0.698 x td3's "
-    "env-steps/s on HalfCheetah with other processes paused (target 0.65; at or above it in 9 "
-    "of 19 runs over the same four sessions; 0.51-0.56 x before the spike products), same "
+    "env-steps/s on HalfCheetah with other processes paused (target 0.65; at or above it in 11 "
+    "of 25 runs over the same five sessions; 0.51-0.56 x before the spike products), same "
     "machine",
 }
 """Targets by case that this CPU meets in some runs and misses in others: marked as expected
