@@ -24,8 +24,9 @@ def dnn_twin(
 ) -> Mapping[str, Any] | None:
     """The DNN twin of a spiking entry with an energy on ``loihi``, None when there is none.
 
-    The twin is a DNN entry on the same env and env kwargs: of the same algorithm if there is
-    one, and among those the network of the same size. The size is read from the counted
+    The twin is a DNN entry on the same env and env kwargs at the same budget (a row trained
+    for 200k steps is no twin of one trained for 20k): of the same algorithm if there is one,
+    and among those the network of the same size. The size is read from the counted
     operations: a spiking network's dense-equivalent MACs per timestep (``dense_macs`` over
     ``timesteps``) equal those of a dense network of its layers, so the twin is the DNN whose
     ``dense_macs`` are closest to them (in ratio). A suite with two DNN sizes per algorithm (the
@@ -39,6 +40,7 @@ def dnn_twin(
         if not e["spiking"]
         and e["env_id"] == entry["env_id"]
         and e["env_kwargs"] == entry["env_kwargs"]
+        and e.get("budget") == entry.get("budget")
         and e["energy"].get(DNN_PROFILE)
     ]
     if not twins:

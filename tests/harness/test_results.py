@@ -7,10 +7,11 @@ import pytest
 from snn_bench.boards.twins import energy_ratio
 
 
-def _entry(algorithm, spiking, dense_macs, timesteps, joules, env_kwargs=None):
+def _entry(algorithm, spiking, dense_macs, timesteps, joules, env_kwargs=None, budget="short"):
     return {
         "env_id": "SnnBench/ArmReachDense-v0",
         "env_kwargs": env_kwargs or {"proximity": 0.2},
+        "budget": budget,
         "algorithm": algorithm,
         "spiking": spiking,
         "ops": {"dense_macs": dense_macs, "timesteps": timesteps},
@@ -41,3 +42,13 @@ def test_same_algorithm_first_then_any_dnn_on_the_env_else_none():
     elsewhere = _entry("TD3", False, 18304, 1, 160e-6, env_kwargs={"proximity": 0.05})
     assert energy_ratio(spiking, [elsewhere]) is None
     assert energy_ratio(MLP_LARGE, [MLP_LARGE]) is None
+
+
+def test_the_twin_is_trained_for_the_same_budget():
+    short = _entry("TD3", True, 18304 * 5, 5, 1e-6)
+    longer = _entry("TD3", True, 18304 * 5, 5, 2e-6, budget="paper-200k")
+    dnn_long = _entry("TD3", False, 18304, 1, 320e-6, budget="paper-200k")
+    rows = [MLP_LARGE, dnn_long, short, longer]
+    assert energy_ratio(short, rows) == pytest.approx(160.0)
+    assert energy_ratio(longer, rows) == pytest.approx(160.0)
+    assert energy_ratio(short, [dnn_long]) is None
