@@ -56,9 +56,7 @@ def _forward(obs: torch.Tensor, modules: tuple) -> _Run:
     encoder, layers, neurons, decoder, steps = modules
     arrays = param_views.views(encoder, layers, neurons)
     n = obs.shape[0]
-    q = np.empty((n, arrays.mean.shape[0]), np.float32)
-    kernels._gauss_exponent_nb(obs.detach().numpy(), arrays.mean, arrays.std, arrays.gauss, q)
-    a = torch.from_numpy(q).exp_()  # the receptive fields' activations, as _gauss_forward
+    a = kernels._gauss_activations(obs.detach().numpy(), arrays.mean, arrays.std, arrays.gauss)
     groups = kernels._regular_groups(a, steps, encoder.threshold)
     spikes = None
     run = _Run(a.view(n, *encoder.mean.shape), None, [], [], [], None)

@@ -870,16 +870,27 @@ def _gauss_torch(obs: torch.Tensor, mean: torch.Tensor, std: torch.Tensor) -> to
     return torch.exp(q) if lowest is None else torch.exp(q.clamp(min=lowest)) * (q >= lowest)
 
 
+def _gauss_constants(x: torch.Tensor) -> np.ndarray:
+    """:func:`_gauss_exponent_nb`'s ``p`` for data of ``x``'s dtype."""
+    return _constants(x, -0.5, LOWEST_EXPONENT[x.dtype], -math.inf)
+
+
+def _gauss_activations(obs, mean, std, p):
+    """The receptive fields' activations ``[B, O * P]`` (a tensor) of NumPy ``obs`` ``[B, O]``
+    and flat ``mean``, ``std``: the exponents compiled, then ``torch.exp`` in place."""
+    q = np.empty((obs.shape[0], mean.shape[0]), obs.dtype)
+    _gauss_exponent_nb(obs, mean, std, p, q)
+    return torch.from_numpy(q).exp_()
+
+
 def _gauss_forward(obs, mean, std):
-    q = torch.empty((obs.shape[0], *mean.shape), dtype=obs.dtype)
-    _gauss_exponent_nb(
+    a = _gauss_activations(
         obs.detach().numpy(),
         mean.detach().view(-1).numpy(),
         std.detach().view(-1).numpy(),
-        _constants(obs, -0.5, LOWEST_EXPONENT[obs.dtype], -math.inf),
-        q.view(obs.shape[0], -1).numpy(),
+        _gauss_constants(obs),
     )
-    return q.exp_()
+    return a.view(obs.shape[0], *mean.shape)
 
 
 class _Gauss(torch.autograd.Function):

@@ -22,7 +22,6 @@ of the actor never carries it).
 
 from __future__ import annotations
 
-import math
 import weakref
 from dataclasses import dataclass
 
@@ -30,7 +29,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from .kernels import LOWEST_EXPONENT
+from .kernels import _gauss_constants
 
 
 @dataclass(frozen=True)
@@ -77,7 +76,7 @@ def views(encoder: nn.Module, layers: nn.ModuleList, neurons: nn.ModuleList) -> 
         key=key,
         mean=_view(mean).reshape(-1),
         std=_view(std).reshape(-1),
-        gauss=np.array((-0.5, LOWEST_EXPONENT[torch.float32], -math.inf), np.float32),
+        gauss=_gauss_constants(mean),
         weights=tuple(_view(w.t()) for w in weights),
         biases=tuple(_view(b) for b in biases),
         lif=np.array([(n.dc, n.dv, n.vth, 1.0) for n in neuron_list], np.float32),
