@@ -9,7 +9,8 @@
   <= 10 minutes. Measured: 7.10 minutes on the Intel Xeon with AMX (2026-12-15); 16.4 minutes
   (982 s) on the AMD EPYC with AVX2 only (no AVX512-BF16, no AMX) before the quick suite's
   navigation agents replayed batches of 64, 7.3 minutes (437 s) after (2026-12-20, other
-  processes paused).
+  processes paused); 4.5 minutes (271 s) on an AMD EPYC of family 26 model 2 (Zen 5: AVX-512
+  and AVX512-BF16, no AMX; 2026-12-25, nothing else running).
 
 With ``--benchmark-disable`` (CI) each runs once at a small size as a smoke test and the
 targets are not asserted (times that short say nothing); the default-run benchmark then runs
