@@ -35,11 +35,12 @@ STRADDLED = {
     "of 25 runs over the fifth to ninth sessions of 2026-12-21/22, lowest when the core ran "
     "fastest), 2-core AMD EPYC with AVX2 only (no AVX512-BF16, no AMX); 0.24-0.29 x before the "
     "spike products. Not a measured ceiling: PopSAN's kernels and GEMMs alone would allow about "
-    "0.46-0.49 x (tests/benchmarks/README.md)",
+    "0.46-0.49 x (tests/benchmarks/README.md). On an AMD EPYC Zen 5 (AVX-512, AVX512-BF16, no "
+    "AMX; 2026-12-25) 0.430-0.476 x, at or above it in 2 of 4 runs",
     "td3-halfcheetah": "straddles its target: popsan-td3 in fp32 measured 0.603-0.698 x td3's "
     "env-steps/s on HalfCheetah with other processes paused (target 0.65; at or above it in 11 "
     "of 25 runs over the same five sessions; 0.51-0.56 x before the spike products), same "
-    "machine",
+    "machine; on the Zen 5 EPYC 0.591-0.638 x in 4 runs, none at or above it",
 }
 """Targets by case that this CPU meets in some runs and misses in others: marked as expected
 to fail, not strictly, so that each run reports XPASS or XFAIL with its measured ratio."""
