@@ -29,6 +29,11 @@ for ``dL/dW``, relative to the sums of absolute terms). A spike differs from the
 only where a membrane potential sits within the propagated error of the threshold (tested in
 ``tests/agents/test_precision.py``, with the measured fraction).
 
+Speed: the products are dense, so the mode is faster than fp32 only where bfloat16 products
+outrun the fp32 mode's spike products (which skip the inputs that did not spike): on an AMD
+EPYC Zen 5 (AVX512-BF16 alone, no AMX) PopSAN's forward + backward at batch 256 measured 0.87 x
+fp32's speed (2026-12-25, ``tests/benchmarks/README.md``).
+
 Only layers whose input is spikes take the fast path; a layer fed real values (the Linear+IF
 encoder of :mod:`.rate_snn`, reading the raw observation) stays in the network's dtype.
 
