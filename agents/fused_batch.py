@@ -21,6 +21,19 @@ EPYC, AVX2, 2026-12-22).
 :class:`.popsan.SpikeInputForward`) and its encoder is the deterministic one. Where a layer's
 spikes are denser than :data:`.kernels.SPIKE_DENSITY_LIMIT` it multiplies that layer densely,
 as the module path does, with autograd's formulas for its gradients.
+
+In bf16 mode (every layer in bf16, :mod:`.precision`) on a CPU whose bfloat16 products do not
+run on AMX tiles (:func:`.precision.bf16_on_tiles`), a batch runs here too, and differs from
+fp32 in three places: each layer's spike product sums its weights rounded to bfloat16 (a
+product of a spike and a bfloat16 weight, accumulated in float32, as the dense bf16 product
+accumulates it, without its rounding of the sum), a layer multiplied densely goes through
+:func:`.precision.bf16_linear`, and the three dense input-gradient products (layers 3 and 2,
+and layer 1's time-weighted product into the encoder) run in bfloat16
+(:func:`.precision.bf16_mm`). The weight gradients stay the float32 sums over the spikes. So
+the values stay within the bf16 mode's error bound, not equal to the module path's bf16 values
+(tested in ``tests/agents/test_fused_bf16.py``). On an AMD EPYC Zen 5 (AVX512-BF16, no AMX;
+2026-12-25) ``PopSanActor(112, 18)``'s forward + backward at batch 256 took 14.6 ms through
+the dense bf16 module path and 12.6 ms in fp32; here, in bf16, 8.6 ms.
 """
 
 from __future__ import annotations
@@ -33,6 +46,7 @@ from torch import nn
 
 from . import kernels, param_views
 from .population import PopulationDecoder, PopulationEncoder
+from .precision import bf16_linear, bf16_mm
 
 
 @dataclass
@@ -47,14 +61,22 @@ class _Run:
     y: torch.Tensor | None  # the decoder output [B, act_dim]
 
 
+def _bf16_rounded(weight: np.ndarray) -> np.ndarray:
+    """``weight``'s values rounded to bfloat16 (to nearest even), as a new float32 array."""
+    return torch.from_numpy(weight).to(torch.bfloat16).to(torch.float32).numpy()
+
+
 def _forward(obs: torch.Tensor, modules: tuple) -> _Run:
     """The module path's forward, kernel by kernel, without a graph, for ``modules`` =
-    ``(encoder, layers, neurons, decoder, steps)``: a layer takes the spike product of its
-    input's groups, or, where its spikes are denser than :data:`.kernels.SPIKE_DENSITY_LIMIT`,
-    the dense product, as the module path's :func:`.kernels.spike_linear` does. The kernels get
-    the parameters' NumPy views of :func:`.param_views.views` and write into arrays made here."""
-    encoder, layers, neurons, decoder, steps = modules
+    ``(encoder, layers, neurons, decoder, steps, bf16)``: a layer takes the spike product of
+    its input's groups, or, where its spikes are denser than
+    :data:`.kernels.SPIKE_DENSITY_LIMIT`, the dense product, as the module path's
+    :func:`.kernels.spike_linear` does (in bf16 mode: the spike product over the weights
+    rounded to bfloat16, the dense product :func:`.precision.bf16_linear`). The kernels get the
+    parameters' NumPy views of :func:`.param_views.views` and write into arrays made here."""
+    encoder, layers, neurons, decoder, steps, bf16 = modules
     arrays = param_views.views(encoder, layers, neurons)
+    weights = tuple(map(_bf16_rounded, arrays.weights)) if bf16 else arrays.weights
     n = obs.shape[0]
     a = kernels._gauss_activations(obs.detach().numpy(), arrays.mean, arrays.std, arrays.gauss)
     groups = kernels._regular_groups(a, steps, encoder.threshold)
@@ -64,13 +86,16 @@ def _forward(obs: torch.Tensor, modules: tuple) -> _Run:
         x = None
         if groups is not None:
             current = np.empty((steps * n, layer.out_features), np.float32)
-            kernels._spike_product_nb(*groups, arrays.weights[i], arrays.biases[i], current)
+            kernels._spike_product_nb(*groups, weights[i], arrays.biases[i], current)
             current = torch.from_numpy(current)
         else:
             if spikes is None:  # layer 1: the encoder's spikes, made
                 spikes = kernels.regular_spikes(a, steps, encoder.threshold)
             x = spikes.view(steps * n, -1)
-            current = torch.nn.functional.linear(x, layer.weight, layer.bias)
+            if bf16:
+                current = bf16_linear(x, layer)
+            else:
+                current = torch.nn.functional.linear(x, layer.weight, layer.bias)
         run.groups.append(groups)
         run.inputs.append(x)
         run.currents.append(current.view(steps, n, -1))
@@ -97,7 +122,7 @@ class _Whole(torch.autograd.Function):
 
     @staticmethod
     def backward(ctx, gy):
-        run, (encoder, layers, neurons, decoder, steps) = ctx.run, ctx.modules
+        run, (encoder, layers, neurons, decoder, steps, bf16) = ctx.run, ctx.modules
         obs, mean, std, *params = ctx.saved_tensors
         weights, dec_weight = params[:-2:2], params[-2]
         n = gy.shape[0]
@@ -120,8 +145,8 @@ class _Whole(torch.autograd.Function):
                 g_weight = kernels._spike_weight_grad(run.groups[i], g, weight)
             grads[:0] = [g_weight, g.sum(0)]
             if i:
-                gs = g.mm(weight).view(steps, n, -1)
-        ga = kernels._time_weighted_grad(g, encoder.time_weights(), weights[0].detach())
+                gs = (bf16_mm(g, weight) if bf16 else g.mm(weight)).view(steps, n, -1)
+        ga = kernels._time_weighted_grad(g, encoder.time_weights(), weights[0].detach(), bf16)
         g_obs, g_mean, g_std = kernels._gauss_backward(
             ga.view_as(run.a), obs, mean, std, run.a, ctx.needs_input_grad[2]
         )
@@ -135,12 +160,14 @@ def pre_tanh(
     neurons: nn.ModuleList,
     decoder: PopulationDecoder,
     steps: int,
+    bf16: bool = False,
 ) -> torch.Tensor:
     """The decoder output for ``obs`` ``[B, obs_dim]`` (float32, CPU, contiguous), with one
-    autograd node where a graph is recorded (module docstring). The modules are the actor's,
-    of their exact classes (:class:`.population.PopulationEncoder` deterministic,
-    :class:`.neurons.CurrentLIF`, ``nn.Linear`` with a bias)."""
-    modules = (encoder, layers, neurons, decoder, steps)
+    autograd node where a graph is recorded (module docstring), in bf16 mode where ``bf16``.
+    The modules are the actor's, of their exact classes
+    (:class:`.population.PopulationEncoder` deterministic, :class:`.neurons.CurrentLIF`,
+    ``nn.Linear`` with a bias)."""
+    modules = (encoder, layers, neurons, decoder, steps, bf16)
     with torch.no_grad():
         run = _forward(obs, modules)
     if not torch.is_grad_enabled():

@@ -54,6 +54,7 @@ import numpy as np
 import torch
 from numba import njit
 
+from .precision import bf16_mm
 from .surrogate import Surrogate
 
 BACKENDS = ("auto", "numba", "torch")
@@ -972,14 +973,15 @@ class _TimeWeightedInput(torch.autograd.Function):
         return g, _time_weighted_grad(g, ctx.weights, weight), None, None
 
 
-def _time_weighted_grad(g, weights, weight):
+def _time_weighted_grad(g, weights, weight, bf16=False):
     """``(sum_t weights[t] g_t) @ weight`` for ``g`` ``[T * B, N]``
-    (:func:`time_weighted_input`)."""
+    (:func:`time_weighted_input`); the product in bfloat16 where ``bf16``
+    (:func:`.precision.bf16_mm`)."""
     steps = g.view(len(weights), -1, g.shape[-1])
     combined = steps[-1] * weights[-1]
     for t in range(len(weights) - 2, -1, -1):
         combined = combined + steps[t] * weights[t]
-    return combined.mm(weight)
+    return bf16_mm(combined, weight) if bf16 else combined.mm(weight)
 
 
 # ----------------------------------------------------------------------------- entry points

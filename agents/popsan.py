@@ -41,7 +41,11 @@ A batch of at least :data:`.kernels.SPIKE_MIN_ROWS` rows over all steps, float32
 with nothing observing any module (no hook, no operation counter), runs as
 :func:`.fused_batch.pre_tanh`: the same kernels in the same order without a module call, and
 one autograd node for the whole actor where a graph is recorded, the same values and
-gradients bit for bit (tested in ``tests/agents/test_fused_batch.py``).
+gradients bit for bit (tested in ``tests/agents/test_fused_batch.py``). In bf16 mode, on a CPU
+whose bfloat16 products do not run on AMX tiles, such a batch runs there too, with bfloat16 in
+its dense products only (:mod:`.fused_batch`; within the bf16 mode's bounds, tested in
+``tests/agents/test_fused_bf16.py``); on AMX a bf16 actor keeps the module path's dense bf16
+products.
 
 A few observations without a graph (an agent choosing its next action: fewer than
 :data:`.kernels.SPIKE_MIN_ROWS` rows over all steps, float32 on the CPU, nothing observing any
@@ -64,7 +68,7 @@ from . import fused_batch, kernels, small_batch
 from .common import CheckedNetwork, check_sizes, run_layers, unobserved_forward
 from .neurons import CurrentLIF
 from .population import PopulationDecoder, PopulationEncoder
-from .precision import layer_precision
+from .precision import bf16_on_tiles, layer_precision
 from .surrogate import Surrogate
 
 
@@ -167,8 +171,11 @@ class PopSanActor(CheckedNetwork):
         modules = (self.encoder, self.layers, self.neurons, self.decoder)
         if self._small_batch_inference(obs):
             return small_batch.pre_tanh(obs, *modules, self.timesteps)
-        if self._fused_batch(obs):
-            return fused_batch.pre_tanh(obs.contiguous(), *modules, self.timesteps)
+        fused = self._fused_batch(obs)
+        if fused is not None:
+            return fused_batch.pre_tanh(
+                obs.contiguous(), *modules, self.timesteps, bf16=fused == "bf16"
+            )
         unseen = self._encoder_spikes_unseen(obs)
         if not (unseen or self._encoder_gradient_by_time_weights(obs)):
             return self.decoder(run_layers(self.encoder(obs), self.layers, self.neurons))
@@ -241,18 +248,26 @@ class PopSanActor(CheckedNetwork):
             return False
         return self._plain_modules(obs, observed=True)
 
-    def _fused_batch(self, obs: torch.Tensor) -> bool:
-        """Whether this call runs as :func:`.fused_batch.pre_tanh` (its module docstring): at
-        least :data:`.kernels.SPIKE_MIN_ROWS` rows over all steps and
-        :meth:`_plain_modules`, nothing observed."""
-        return obs.shape[0] * self.timesteps >= kernels.SPIKE_MIN_ROWS and self._plain_modules(
-            obs, observed=False
-        )
+    def _fused_batch(self, obs: torch.Tensor) -> str | None:
+        """The precision this call runs :func:`.fused_batch.pre_tanh` in (its module
+        docstring), None where it does not: at least :data:`.kernels.SPIKE_MIN_ROWS` rows over
+        all steps and :meth:`_plain_modules`, nothing observed; ``"bf16"`` where every layer is
+        in bf16 and the CPU's bfloat16 products do not run on AMX tiles
+        (:func:`.precision.bf16_on_tiles`: there the module path's dense bf16 products are
+        the fast ones)."""
+        if obs.shape[0] * self.timesteps < kernels.SPIKE_MIN_ROWS:
+            return None
+        if self._plain_modules(obs, observed=False):
+            return "fp32"
+        if self._plain_modules(obs, observed=False, bf16=True) and not bf16_on_tiles():
+            return "bf16"
+        return None
 
-    def _plain_modules(self, obs: torch.Tensor, observed: bool) -> bool:
+    def _plain_modules(self, obs: torch.Tensor, observed: bool, bf16: bool = False) -> bool:
         """A float32 CPU ``obs``, the deterministic encoder, and every module of its exact
         class, with no hook (its own or global) and no instance ``forward`` but the fp32
-        layers' :class:`SpikeInputForward`; each possibly under an observer
+        layers' :class:`SpikeInputForward` (where ``bf16``: every layer's bf16 ``forward`` of
+        :func:`.precision.set_layer_precision` instead); each possibly under an observer
         (:data:`.common.OBSERVE`) where ``observed``."""
         if obs.dtype != torch.float32 or obs.device.type != "cpu":
             return False
@@ -275,9 +290,12 @@ class PopSanActor(CheckedNetwork):
         for layer in layer_list:
             forward = forward_of(layer)
             params = layer._parameters
+            precision_ok = (
+                layer_precision(layer) == "bf16" if bf16 else type(forward) is SpikeInputForward
+            )
             if not (
                 type(layer) is nn.Linear
-                and type(forward) is SpikeInputForward
+                and precision_ok
                 and forward.layer is layer
                 and params["bias"] is not None
                 and params["weight"].dtype == params["bias"].dtype == torch.float32

@@ -29,10 +29,17 @@ for ``dL/dW``, relative to the sums of absolute terms). A spike differs from the
 only where a membrane potential sits within the propagated error of the threshold (tested in
 ``tests/agents/test_precision.py``, with the measured fraction).
 
-Speed: the products are dense, so the mode is faster than fp32 only where bfloat16 products
-outrun the fp32 mode's spike products (which skip the inputs that did not spike): on an AMD
-EPYC Zen 5 (AVX512-BF16 alone, no AMX) PopSAN's forward + backward at batch 256 measured 0.87 x
-fp32's speed (2026-12-25, ``tests/benchmarks/README.md``).
+Speed depends on the CPU. Dense bfloat16 products are faster than the fp32 mode only where
+they outrun its spike products (which skip the inputs that did not spike): on an AMD EPYC Zen
+5 (AVX512-BF16 alone, no AMX) PopSAN's forward + backward at batch 256 measured 0.87 x fp32's
+speed through the dense products, 1.40 x through the fused path below (2026-12-25,
+``tests/benchmarks/README.md``).
+
+PopSAN's training batches on a CPU without AMX tiles (:func:`bf16_on_tiles`) compute the same
+mode differently (:mod:`.fused_batch`): the forward sums each layer's bfloat16-rounded weights
+over the spikes in float32 (within the bound above, without its output rounding), the input
+gradients are the same bfloat16 products as here, and the weight gradients stay the float32
+sums over the spikes.
 
 Only layers whose input is spikes take the fast path; a layer fed real values (the Linear+IF
 encoder of :mod:`.rate_snn`, reading the raw observation) stays in the network's dtype.
@@ -93,6 +100,22 @@ def effective_precision(precision: str, device: torch.device, who: str) -> str:
         )
         return "fp32"
     return precision
+
+
+@functools.cache
+def bf16_on_tiles() -> bool:
+    """Whether this CPU multiplies bfloat16 matrices on AMX tiles. There a bf16 PopSAN layer's
+    dense products are the fast path (about ten times the float32 rate, a Xeon, 2026-12-15);
+    on a CPU with AVX512-BF16 alone (four times: 314 against 76 GFLOP/s on one thread of an AMD
+    EPYC Zen 5, 2026-12-25) the fp32 mode's spike products outran them, so a bf16 PopSAN actor's
+    training batches take :mod:`.fused_batch` there, with bfloat16 in its dense products only."""
+    return torch.cpu._is_amx_tile_supported()
+
+
+def bf16_mm(a: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+    """``a @ b`` with bfloat16 operands, in ``a``'s dtype: the products accumulated in float32
+    and the result rounded once to bfloat16 (module docstring)."""
+    return torch.mm(a.to(torch.bfloat16), b.to(torch.bfloat16)).to(a.dtype)
 
 
 class _Bf16Linear(torch.autograd.Function):

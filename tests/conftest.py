@@ -95,9 +95,9 @@ def batch_sizes(monkeypatch):
         seen: list[int] = []
         fast = module.pre_tanh
 
-        def spy(obs, *modules):
+        def spy(obs, *modules, **options):
             seen.append(obs.shape[0])
-            return fast(obs, *modules)
+            return fast(obs, *modules, **options)
 
         monkeypatch.setattr(module, "pre_tanh", spy)
         return seen

@@ -43,7 +43,7 @@ def test_equals_the_module_path_bit_for_bit(obs_dim, act_dim, batch, calls):
     hidden = (256, 256) if obs_dim > 3 else (24, 5)
     actor = PopSanActor(obs_dim, act_dim, hidden=hidden)
     obs = 1.5 * torch.randn(batch, obs_dim)
-    modules = (actor.encoder, actor.layers, actor.neurons, actor.decoder, actor.timesteps)
+    modules = (actor.encoder, actor.layers, actor.neurons, actor.decoder, actor.timesteps, False)
     with torch.no_grad():  # every layer takes the spike product here
         assert all(g is not None for g in fused_batch._forward(obs, modules).groups)
     fused, fused_grads = _run(actor, obs, module_path=False)
@@ -80,7 +80,7 @@ def test_a_layer_too_dense_for_the_spike_product_multiplies_densely(dense, calls
         else:  # layer 2's neurons fire at every step: layer 3's input has density 1
             actor.layers[1].bias.fill_(10.0)
     obs = torch.randn(40, 5)
-    modules = (actor.encoder, actor.layers, actor.neurons, actor.decoder, actor.timesteps)
+    modules = (actor.encoder, actor.layers, actor.neurons, actor.decoder, actor.timesteps, False)
     with torch.no_grad():
         groups = fused_batch._forward(obs, modules).groups
     assert [g is None for g in groups] == [i == dense for i in range(3)]

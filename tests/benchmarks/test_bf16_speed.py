@@ -32,7 +32,7 @@ import pytest
 import snn_bench.envs  # noqa: F401  (registers the SnnBench envs)
 import torch
 from snn_bench.agents import PopSanActor, PopSanSACPolicy, PopSanTD3Policy
-from snn_bench.agents.precision import bf16_supported, set_layer_precision
+from snn_bench.agents.precision import bf16_on_tiles, bf16_supported, set_layer_precision
 from snn_bench.agents.registry import agent_spec
 from torch import nn
 
@@ -155,15 +155,23 @@ def actors() -> _Actors:
     return _Actors()
 
 
-@pytest.mark.benchmark(group="bf16-actor-forward-backward-batch256")
-@KNOWN_MISS(
-    reason="known miss: PopSanActor(112, 18) in bf16 measured 8.1 x the MLP (target 6 x; fp32 "
-    "17.8 x), its bf16 dense twin alone 6.0 x: a real gap, mostly the float32 <-> bfloat16 "
-    "copies of the first layer's [1280, 1120] spikes and the encoder's kernels (quiet 2-core "
-    "machine, 2026-12-15)",
+MISSED_ON_TILES = (
+    "known miss where the bfloat16 products run on AMX tiles (the dense bf16 module path): "
+    "PopSanActor(112, 18) in bf16 measured 8.1 x the MLP (target 6 x; fp32 17.8 x then), its "
+    "bf16 dense twin alone 6.0 x: a real gap, mostly the float32 <-> bfloat16 copies of the "
+    "first layer's [1280, 1120] spikes and the encoder's kernels (Intel Xeon with AMX, quiet, "
+    "2026-12-15)"
 )
-def test_popsan_bf16_forward_backward_batch256(benchmark, actors):
-    """``PopSanActor(112, 18)`` in bf16, forward + backward at batch 256: <= 6 x the MLP."""
+
+
+@pytest.mark.benchmark(group="bf16-actor-forward-backward-batch256")
+def test_popsan_bf16_forward_backward_batch256(benchmark, actors, request):
+    """``PopSanActor(112, 18)`` in bf16, forward + backward at batch 256: <= 6 x the MLP. On a
+    CPU without AMX tiles the batch takes the fused path with bfloat16 input gradients (4.46 x
+    on an AMD EPYC Zen 5, 2026-12-25); on AMX the dense bf16 module path, a known miss there
+    (:data:`MISSED_ON_TILES`)."""
+    if bf16_on_tiles() and not benchmark.disabled:
+        request.applymarker(pytest.mark.xfail(reason=MISSED_ON_TILES, strict=True))
     benchmark(actors.step("bf16"))
     blocks, repeats = (1, 1) if benchmark.disabled else (15, 5)
     mlp, bf16, fp32, twin = _best_seconds(
