@@ -257,11 +257,10 @@ class PopSanActor(CheckedNetwork):
         the fast ones)."""
         if obs.shape[0] * self.timesteps < kernels.SPIKE_MIN_ROWS:
             return None
-        if self._plain_modules(obs, observed=False):
-            return "fp32"
-        if self._plain_modules(obs, observed=False, bf16=True) and not bf16_on_tiles():
-            return "bf16"
-        return None
+        bf16 = layer_precision(self.layers[0]) == "bf16"
+        if (bf16 and bf16_on_tiles()) or not self._plain_modules(obs, observed=False, bf16=bf16):
+            return None
+        return "bf16" if bf16 else "fp32"
 
     def _plain_modules(self, obs: torch.Tensor, observed: bool, bf16: bool = False) -> bool:
         """A float32 CPU ``obs``, the deterministic encoder, and every module of its exact
