@@ -38,6 +38,7 @@ from .registry import (
     load_model,
     make_model,
     register_agent,
+    routed_products,
     save_model,
 )
 from .sddpg import SddpgActor
@@ -67,6 +68,7 @@ __all__ = [
     "make_surrogate",
     "policy_fn",
     "register_agent",
+    "routed_products",
     "save_model",
     "to_nir",
     "NavDdpgActor",

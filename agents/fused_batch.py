@@ -8,12 +8,12 @@ call or a graph (the receptive fields, layer 1's spike groups from the activatio
 layer's grouped spike product and LIF loop, the hidden spikes' groups, the decoder's torch
 operations), and :class:`_Whole` is the one node whose backward runs their gradients (the
 decoder's, each LIF backward, the grouped weight gradients, the dense input gradients of
-layers 2 and up, layer 1's time-weighted gradient into the encoder and the receptive fields'
-backward): the same values and gradients as the module path, bit for bit (tested in
-``tests/agents/test_fused_batch.py``). The forward's kernels take the parameters' NumPy views
-kept by :mod:`.param_views` and write into NumPy arrays: making the views and the kernels'
-torch outputs call by call cost 90 of 910 us of HalfCheetah's forward at batch 100 (2-core AMD
-EPYC, AVX2, 2026-12-22).
+layers 2 and up by :func:`.cpu_gemm.mm`, layer 1's time-weighted gradient into the encoder and
+the receptive fields' backward): the same values and gradients as the module path, bit for
+bit (tested in ``tests/agents/test_fused_batch.py``). The forward's kernels take the
+parameters' NumPy views kept by :mod:`.param_views` and write into NumPy arrays: making the
+views and the kernels' torch outputs call by call cost 90 of 910 us of HalfCheetah's forward
+at batch 100 (2-core AMD EPYC, AVX2, 2026-12-22).
 
 :class:`.popsan.PopSanActor` takes it for float32 CPU batches of at least
 :data:`.kernels.SPIKE_MIN_ROWS` rows over all steps when nothing observes any of its modules
@@ -44,7 +44,7 @@ import numpy as np
 import torch
 from torch import nn
 
-from . import kernels, param_views
+from . import cpu_gemm, kernels, param_views
 from .population import PopulationDecoder, PopulationEncoder
 from .precision import bf16_linear, bf16_mm
 
@@ -64,6 +64,16 @@ class _Run:
 def _bf16_rounded(weight: np.ndarray) -> np.ndarray:
     """``weight``'s values rounded to bfloat16 (to nearest even), as a new float32 array."""
     return torch.from_numpy(weight).to(torch.bfloat16).to(torch.float32).numpy()
+
+
+def _input_grad(g: torch.Tensor, weight: torch.Tensor, bf16: bool, dense: bool) -> torch.Tensor:
+    """``g @ weight``, the gradient into a layer's input spikes, by the product the module path
+    takes for that layer: bfloat16 in bf16 mode, autograd's ``mm`` of ``F.linear`` for a
+    densely multiplied layer, else :func:`.cpu_gemm.mm` (as :func:`.kernels.spike_linear`'s
+    backward)."""
+    if bf16:
+        return bf16_mm(g, weight)
+    return g.mm(weight) if dense else cpu_gemm.mm(g, weight)
 
 
 def _forward(obs: torch.Tensor, modules: tuple) -> _Run:
@@ -145,7 +155,8 @@ class _Whole(torch.autograd.Function):
                 g_weight = kernels._spike_weight_grad(run.groups[i], g, weight)
             grads[:0] = [g_weight, g.sum(0)]
             if i:
-                gs = (bf16_mm(g, weight) if bf16 else g.mm(weight)).view(steps, n, -1)
+                gs = _input_grad(g, weight, bf16, dense=run.groups[i] is None)
+                gs = gs.view(steps, n, -1)
         ga = kernels._time_weighted_grad(g, encoder.time_weights(), weights[0].detach(), bf16)
         g_obs, g_mean, g_std = kernels._gauss_backward(
             ga.view_as(run.a), obs, mean, std, run.a, ctx.needs_input_grad[2]

@@ -54,6 +54,7 @@ import numpy as np
 import torch
 from numba import njit
 
+from . import cpu_gemm
 from .precision import bf16_mm
 from .surrogate import Surrogate
 
@@ -946,7 +947,7 @@ class _SpikeLinear(torch.autograd.Function):
     def backward(ctx, g):
         (weight,) = ctx.saved_tensors
         g = g.contiguous()
-        gx = g.mm(weight) if ctx.needs_input_grad[0] else None
+        gx = cpu_gemm.mm(g, weight) if ctx.needs_input_grad[0] else None
         gw = _spike_weight_grad(ctx.groups, g, weight) if ctx.needs_input_grad[1] else None
         gb = g.sum(0) if ctx.has_bias and ctx.needs_input_grad[2] else None
         return gx, gw, gb, None
@@ -975,13 +976,13 @@ class _TimeWeightedInput(torch.autograd.Function):
 
 def _time_weighted_grad(g, weights, weight, bf16=False):
     """``(sum_t weights[t] g_t) @ weight`` for ``g`` ``[T * B, N]``
-    (:func:`time_weighted_input`); the product in bfloat16 where ``bf16``
-    (:func:`.precision.bf16_mm`)."""
+    (:func:`time_weighted_input`); the product by :func:`.cpu_gemm.mm`, in bfloat16 where
+    ``bf16`` (:func:`.precision.bf16_mm`)."""
     steps = g.view(len(weights), -1, g.shape[-1])
     combined = steps[-1] * weights[-1]
     for t in range(len(weights) - 2, -1, -1):
         combined = combined + steps[t] * weights[t]
-    return bf16_mm(combined, weight) if bf16 else combined.mm(weight)
+    return bf16_mm(combined, weight) if bf16 else cpu_gemm.mm(combined, weight)
 
 
 # ----------------------------------------------------------------------------- entry points
@@ -1098,8 +1099,9 @@ def spike_linear(
     :data:`SPIKE_MAX_STEPS` that divides ``R``, else one group per row): about
     ``1 / density`` times fewer operations than the dense product and its weight gradient,
     and fewer again by the spikes per input that spikes. The input gradient stays the dense
-    ``g @ weight``. Every product of a spike and a weight is exact, so the result differs from
-    the dense product only in the order of the additions: within float32 rounding,
+    ``g @ weight`` (:func:`.cpu_gemm.mm`). Every product of a spike and a weight is exact, so
+    the result differs from the dense product only in the order of the additions: within
+    float32 rounding,
     ``|error| <= (spikes + 1) * 2^-24 * (|bias| + sum of |W| over the spikes)`` per element
     (the standard bound of a sum in any order). Any other input (another dtype or device, real
     values, denser spikes, few rows) gets :func:`torch.nn.functional.linear`, bit for bit.

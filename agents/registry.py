@@ -87,6 +87,8 @@ from stable_baselines3.common.noise import NormalActionNoise
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv, VecNormalize
 
+from . import cpu_gemm
+from .common import CheckedNetwork
 from .policies import (
     DnnA2CPolicy,
     DnnPPOPolicy,
@@ -219,7 +221,7 @@ class AgentSpec:
         if sigma is not None:
             act_dim = int(np.prod(venv.action_space.shape))
             hp["action_noise"] = NormalActionNoise(np.zeros(act_dim), np.full(act_dim, sigma))
-        return self.algorithm(self.policy, venv, **hp)
+        return routed_products(self.algorithm(self.policy, venv, **hp))
 
     def _apply_precision(self, hp: dict[str, Any]) -> None:
         """Move the ``precision`` hyperparameter into a spiking agent's ``policy_kwargs``.
@@ -293,7 +295,15 @@ def load_model(name: str, path: str | Path, env: str | gym.Env | VecEnv) -> Base
     if stats.exists():
         venv = VecNormalize.load(str(stats), venv)
         venv.training = False
-    return spec.algorithm.load(path, env=venv)
+    return routed_products(spec.algorithm.load(path, env=venv))
+
+
+def routed_products(model: BaseAlgorithm) -> BaseAlgorithm:
+    """``model``, the plain ``nn.Linear`` layers of its policy multiplying through
+    :func:`.cpu_gemm.route_linears` (oneDNN on CPUs where MKL runs below the core's
+    instructions; else unchanged). Its spiking networks pick their own products."""
+    cpu_gemm.route_linears(model.policy, skip=(CheckedNetwork,))
+    return model
 
 
 def load_config(filename: str) -> dict[str, Any]:

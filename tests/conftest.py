@@ -105,6 +105,17 @@ def batch_sizes(monkeypatch):
     return spy_on
 
 
+@pytest.fixture(params=["mkl", "onednn"])
+def gemm_library(request, monkeypatch) -> str:
+    """Every float32 product of :mod:`snn_bench.agents.cpu_gemm` through one library, whatever
+    this CPU's rule picks: ``"mkl"`` (torch's own products) or ``"onednn"`` (at every size)."""
+    from snn_bench.agents import cpu_gemm
+
+    monkeypatch.setattr(cpu_gemm, "onednn_chosen", lambda: request.param == "onednn")
+    monkeypatch.setattr(cpu_gemm, "MIN_MACS", 0)
+    return request.param
+
+
 @pytest.fixture
 def observed_calls():
     """``observed_calls(actor, obs)`` calls ``actor.pre_tanh(obs)`` in each of the ways that

@@ -25,7 +25,7 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.off_policy_algorithm import OffPolicyAlgorithm
 from stable_baselines3.common.vec_env import DummyVecEnv, VecNormalize
 
-from ..agents import save_model
+from ..agents import routed_products, save_model
 from ..storage import json_safe, read_json, write_bytes, write_json
 from .cell_folder import CellFolder
 
@@ -97,7 +97,7 @@ def resume(
     normalizer = folder.checkpoint_normalizer(checkpoint)
     if normalizer is not None:
         venv = VecNormalize.load(str(normalizer), raw)
-    model = algorithm.load(checkpoint / folder.MODEL, env=venv, force_reset=False)
+    model = routed_products(algorithm.load(checkpoint / folder.MODEL, env=venv, force_reset=False))
     if isinstance(model, OffPolicyAlgorithm):
         _load_buffer(model, checkpoint / folder.CHECKPOINT_REPLAY)
     random.setstate(extra["rng"]["python"])

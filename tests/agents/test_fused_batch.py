@@ -4,6 +4,8 @@
 without module calls, with one autograd node for the whole actor; every float32 CPU batch of at
 least ``SPIKE_MIN_ROWS`` rows over its steps that nothing observes takes it. A forward hook on
 the decoder (which changes nothing) sends the same call down the module path, the reference.
+Both paths take their dense input gradients from :mod:`snn_bench.agents.cpu_gemm`, so each
+comparison runs with either of its libraries (the ``gemm_library`` fixture).
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ def _run(actor: PopSanActor, obs: torch.Tensor, module_path: bool):
 @pytest.mark.parametrize(
     ("obs_dim", "act_dim", "batch"), [(17, 6, 100), (112, 18, 256), (3, 2, 13)]
 )
-def test_equals_the_module_path_bit_for_bit(obs_dim, act_dim, batch, calls):
+def test_equals_the_module_path_bit_for_bit(obs_dim, act_dim, batch, calls, gemm_library):
     torch.manual_seed(obs_dim)
     hidden = (256, 256) if obs_dim > 3 else (24, 5)
     actor = PopSanActor(obs_dim, act_dim, hidden=hidden)
@@ -70,7 +72,7 @@ def test_the_module_path_takes_observed_and_other_calls(calls, observed_calls):
 
 
 @pytest.mark.parametrize("dense", [0, 2])
-def test_a_layer_too_dense_for_the_spike_product_multiplies_densely(dense, calls):
+def test_a_layer_too_dense_for_the_spike_product_multiplies_densely(dense, calls, gemm_library):
     """Layer ``dense`` (index) gets spikes of density about 1 and is multiplied densely."""
     torch.manual_seed(0)
     actor = PopSanActor(5, 2, hidden=(32, 32))

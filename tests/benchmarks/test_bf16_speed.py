@@ -31,7 +31,7 @@ from typing import ClassVar
 import pytest
 import snn_bench.envs  # noqa: F401  (registers the SnnBench envs)
 import torch
-from snn_bench.agents import PopSanActor, PopSanSACPolicy, PopSanTD3Policy
+from snn_bench.agents import PopSanActor, PopSanSACPolicy, PopSanTD3Policy, cpu_gemm
 from snn_bench.agents.precision import bf16_on_tiles, bf16_supported, set_layer_precision
 from snn_bench.agents.registry import agent_spec
 from torch import nn
@@ -127,6 +127,7 @@ class _Actors:
             "fp32": PopSanActor(OBS, ACT),
             "twin": _Bf16Twin(OBS, ACT, [256, 256]),
         }
+        cpu_gemm.route_linears(self.nets["mlp"])  # as the registry's policies multiply
         self.nets["before"] = _Before(OBS, ACT)
         self.nets["before"].load_state_dict(self.nets["fp32"].state_dict())
         self.one = self.obs[:1]

@@ -37,7 +37,7 @@ from pathlib import Path
 import gymnasium as gym
 import pytest
 import torch
-from snn_bench.agents import DnnTD3Policy, PopSanActor, PopSanTD3Policy
+from snn_bench.agents import DnnTD3Policy, PopSanActor, PopSanTD3Policy, cpu_gemm, routed_products
 from stable_baselines3 import TD3
 from torch import nn
 
@@ -68,7 +68,9 @@ pytestmark = pytest.mark.usefixtures("one_thread")
 
 
 def _mlp() -> nn.Module:
-    return nn.Sequential(
+    """SB3's TD3 actor shape, its layers multiplying as the registry's policies do
+    (:func:`snn_bench.agents.cpu_gemm.route_linears`, the library PopSAN's dense products take)."""
+    mlp = nn.Sequential(
         nn.Linear(OBS, 256),
         nn.ReLU(),
         nn.Linear(256, 256),
@@ -76,6 +78,8 @@ def _mlp() -> nn.Module:
         nn.Linear(256, ACT),
         nn.Tanh(),
     )
+    cpu_gemm.route_linears(mlp)
+    return mlp
 
 
 def _best_of(blocks: int, repeats: int, *fns: Callable[[], object]) -> list[float]:
@@ -194,19 +198,22 @@ class _DenseTwinTD3Policy(PopSanTD3Policy):
 
 
 class _TD3:
-    """SB3 TD3 on HalfCheetah-v5 with one of the actors; training from step 100."""
+    """SB3 TD3 on HalfCheetah-v5 with one of the actors; training from step 100; the plain
+    layers routed as the registry's models' (:func:`snn_bench.agents.routed_products`)."""
 
     def __init__(self, policy, steps: int):
         self.steps = steps
-        self.model = TD3(
-            policy,
-            gym.make("HalfCheetah-v5"),
-            seed=0,
-            batch_size=100,
-            learning_starts=100,
-            train_freq=1,
-            gradient_steps=1,
-            policy_delay=2,
+        self.model = routed_products(
+            TD3(
+                policy,
+                gym.make("HalfCheetah-v5"),
+                seed=0,
+                batch_size=100,
+                learning_starts=100,
+                train_freq=1,
+                gradient_steps=1,
+                policy_delay=2,
+            )
         )
         self.model.learn(100 + steps)  # past the random warm-up, caches warm
 
