@@ -63,20 +63,44 @@ def _cpu_vendor() -> str:
 @functools.cache
 def onednn_chosen() -> bool:
     """Whether large float32 CPU products go to oneDNN (module docstring): :data:`GEMM_ENV`
-    if set, else an AMD CPU with AVX-512. False without oneDNN. Read once (cached).
+    if set, else an AMD CPU with AVX-512; False where this PyTorch build's oneDNN product is
+    missing or wrong (:func:`_onednn_works`). Read once (cached).
 
     Raises:
-        ValueError: :data:`GEMM_ENV` set to a value not in :data:`GEMM_CHOICES`.
+        ValueError: :data:`GEMM_ENV` set to a value not in :data:`GEMM_CHOICES`, or ``onednn``
+            where the product does not work.
     """
     choice = os.environ.get(GEMM_ENV, "auto") or "auto"
     if choice not in GEMM_CHOICES:
         raise ValueError(f"{GEMM_ENV}={choice!r}: expected one of {GEMM_CHOICES}")
-    if not torch.backends.mkldnn.is_available():
+    if choice == "mkl":
         return False
-    if choice != "auto":
-        return choice == "onednn"
-    avx512 = torch.backends.cpu.get_cpu_capability().startswith("AVX512")
-    return avx512 and _cpu_vendor() == "AuthenticAMD"
+    if choice == "auto":
+        avx512 = torch.backends.cpu.get_cpu_capability().startswith("AVX512")
+        if not (avx512 and _cpu_vendor() == "AuthenticAMD"):
+            return False
+    available = _onednn_works()
+    if choice == "onednn" and not available:
+        raise ValueError(
+            f"{GEMM_ENV}=onednn: this PyTorch build has no working oneDNN float32 product "
+            "(torch.ops.mkldnn._linear_pointwise); use auto or mkl"
+        )
+    return available
+
+
+def _onednn_works() -> bool:
+    """Whether this PyTorch build has oneDNN's float32 linear product (an operator PyTorch keeps
+    for its compiler, not a public API) and it multiplies a small example right."""
+    if not (
+        torch.backends.mkldnn.is_available() and hasattr(torch.ops.mkldnn, "_linear_pointwise")
+    ):
+        return False
+    a = torch.arange(6, dtype=torch.float32).view(2, 3)
+    b = torch.arange(12, dtype=torch.float32).view(4, 3)
+    try:
+        return bool(torch.equal(_product(a, b), a.mm(b.t())))
+    except RuntimeError:
+        return False
 
 
 def _onednn(a: torch.Tensor, b: torch.Tensor, macs: int) -> bool:

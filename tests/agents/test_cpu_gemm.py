@@ -70,6 +70,27 @@ def test_a_bad_library_name_is_refused(monkeypatch):
         cpu_gemm.onednn_chosen.cache_clear()
 
 
+@pytest.mark.parametrize(("env", "expected"), [("auto", False), ("onednn", ValueError)])
+def test_a_build_without_a_working_onednn_product_keeps_mkl(monkeypatch, env, expected):
+    monkeypatch.setenv(cpu_gemm.GEMM_ENV, env)
+    monkeypatch.setattr(cpu_gemm, "_cpu_vendor", lambda: "AuthenticAMD")
+    monkeypatch.setattr(torch.backends.cpu, "get_cpu_capability", lambda: "AVX512")
+    monkeypatch.setattr(cpu_gemm, "_onednn_works", lambda: False)
+    cpu_gemm.onednn_chosen.cache_clear()
+    try:
+        if expected is ValueError:
+            with pytest.raises(ValueError, match="SNN_BENCH_GEMM=onednn: .*no working oneDNN"):
+                cpu_gemm.onednn_chosen()
+        else:
+            assert cpu_gemm.onednn_chosen() is expected
+    finally:
+        cpu_gemm.onednn_chosen.cache_clear()
+
+
+def test_this_torch_builds_onednn_product_works():
+    assert cpu_gemm._onednn_works()
+
+
 def test_this_machines_vendor_is_read():
     assert cpu_gemm._cpu_vendor() in ("AuthenticAMD", "GenuineIntel", "")
 
