@@ -58,8 +58,10 @@ def git_commit(folder: Path | None = None) -> str | None:
 
 
 def machine() -> dict[str, Any]:
-    """CPU model, core count, OS, GPU name (None without CUDA) and this process's torch
-    threads (None without torch)."""
+    """CPU model, core count, OS, GPU name (None without CUDA), this process's torch threads
+    (None without torch) and the library of its larger float32 CPU products
+    (``fp32_products``: ``"onednn"`` or ``"default"``, PyTorch's own: MKL on x86; see
+    :mod:`snn_bench.agents.cpu_gemm`)."""
     cpu = platform.processor() or platform.machine()
     try:
         for line in Path("/proc/cpuinfo").read_text().splitlines():
@@ -68,11 +70,14 @@ def machine() -> dict[str, Any]:
                 break
     except OSError:
         pass
-    gpu = threads = None
+    gpu = threads = products = None
     try:
         import torch
 
+        from ..agents import cpu_gemm
+
         threads = torch.get_num_threads()
+        products = "onednn" if cpu_gemm.onednn_chosen() else "default"
         if torch.cuda.is_available():
             gpu = torch.cuda.get_device_name(0)
     except ImportError:
@@ -84,6 +89,7 @@ def machine() -> dict[str, Any]:
         "hostname": platform.node(),
         "gpu": gpu,
         "torch_threads": threads,
+        "fp32_products": products,
     }
 
 

@@ -10,7 +10,9 @@
   (982 s) on the AMD EPYC with AVX2 only (no AVX512-BF16, no AMX) before the quick suite's
   navigation agents replayed batches of 64, 7.3 minutes (437 s) after (2026-12-20, other
   processes paused); 4.5 minutes (271 s) on an AMD EPYC of family 26 model 2 (Zen 5: AVX-512
-  and AVX512-BF16, no AMX; 2026-12-25, nothing else running).
+  and AVX512-BF16, no AMX; 2026-12-25, nothing else running), 5.0 minutes in the benchmark
+  run of the next session with the float32 products on oneDNN (``snn_bench.agents.cpu_gemm``);
+  from the command line, minutes apart: 362 s with ``SNN_BENCH_GEMM=mkl``, 297 s with oneDNN.
 
 With ``--benchmark-disable`` (CI) each runs once at a small size as a smoke test and the
 targets are not asserted (times that short say nothing); the default-run benchmark then runs

@@ -14,7 +14,8 @@ gradient step runs PopSAN forward twice (the actor loss and the next action of t
 backward once (TD3: the target forward every step, forward + backward every second).
 ``extra_info`` records the env-steps/s, the ratio, ``dnn_step_ms`` (the DNN agent's whole
 gradient step) and ``actor_ms`` (PopSAN alone: forward + backward at the batch size, plus a
-forward without a graph). Each ratio is the best of interleaved blocks,
+forward without a graph). Both agents are built by the registry, so their products run on the
+same library (:mod:`snn_bench.agents.cpu_gemm`). Each ratio is the best of interleaved blocks,
 printed, and asserted only when benchmarks run (``pytest tests/benchmarks/test_training_tax.py
 --benchmark-only``); with ``--benchmark-disable`` each runs once as a smoke test.
 """

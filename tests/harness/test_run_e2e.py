@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
+from snn_bench.agents import cpu_gemm
 
 from snn_bench.boards import board_file as leaderboard
 from snn_bench.harness import suites
@@ -217,6 +218,8 @@ def test_leaderboard_merge_and_publish_copy_traces_and_threads_reach_the_cell(tm
     board = leaderboard.load(target)
     assert len(board["entries"]) == 1  # merged by key: the second run replaced the first
     assert board["entries"][0]["hardware"]["torch_threads"] == 2
+    products = "onednn" if cpu_gemm.onednn_chosen() else "default"
+    assert board["entries"][0]["hardware"]["fp32_products"] == products
     trace = board["entries"][0]["trace"]
     assert trace and (target.parent / trace).exists()
     assert json.loads((target.parent / trace).read_text())["steps"] > 0
