@@ -14,7 +14,7 @@ multiply-adds (``[100 x 17] @ [17 x 400]``: 21 against 18 us).
 So the rule (:func:`onednn_chosen`, read once): oneDNN on an AMD CPU whose capability PyTorch
 reports as AVX-512, MKL everywhere else (on Intel CPUs MKL runs its AVX-512 and AMX code
 itself). The environment variable :data:`GEMM_ENV` (``SNN_BENCH_GEMM``) overrides it:
-``mkl`` or ``onednn`` on any CPU (how the tests run the oneDNN path on every machine),
+``mkl`` or ``onednn`` on any CPU (e.g. to compare the two, or to run the oneDNN path anywhere),
 ``auto`` (the default) the rule. A product smaller than :data:`MIN_MACS` multiply-adds, one
 that is not float32 on the CPU, or one in a build without oneDNN stays with ``torch.mm`` /
 ``F.linear``.
