@@ -13,8 +13,9 @@ step 100):
 gradient step runs PopSAN forward twice (the actor loss and the next action of the target) and
 backward once (TD3: the target forward every step, forward + backward every second).
 ``extra_info`` records the env-steps/s, the ratio, ``dnn_step_ms`` (the DNN agent's whole
-gradient step) and ``actor_ms`` (PopSAN alone: forward + backward at the batch size, plus a
-forward without a graph). Both agents are built by the registry, so their products run on the
+gradient step), ``actor_ms`` (PopSAN alone: forward + backward at the batch size, plus a
+forward without a graph), ``kernel_share`` and ``kernel_bound_ratio`` (the kernel-only bound of
+the test's docstring). Both agents are built by the registry, so their products run on the
 same library (:mod:`snn_bench.agents.cpu_gemm`). Each ratio is the best of interleaved blocks,
 printed, and asserted only when benchmarks run (``pytest tests/benchmarks/test_training_tax.py
 --benchmark-only``); with ``--benchmark-disable`` each runs once as a smoke test.
@@ -28,7 +29,7 @@ from collections.abc import Callable
 import pytest
 import snn_bench.envs  # noqa: F401  (registers the SnnBench envs)
 import torch
-from snn_bench.agents import cpu_gemm
+from snn_bench.agents import cpu_gemm, fused_batch, kernels
 from snn_bench.agents.registry import agent_spec
 
 STRADDLED = {
@@ -51,10 +52,14 @@ MISSED_WITH_ONEDNN = {
     "an AMD CPU with AVX-512): sac's products then run at 2.2 x MKL's rate, PopSAN's spike "
     "kernels do not; on the AMD EPYC Zen 5 popsan-sac measured 0.392, 0.391, 0.431 x sac (sac "
     "69-118 env-steps/s, 1.5 x its speed with MKL; popsan-sac 1.3 x), 0.456, 0.453 x with "
-    "SNN_BENCH_GEMM=mkl in the same session (2026-12-25, eleventh session)",
+    "SNN_BENCH_GEMM=mkl in the same session (2026-12-25, eleventh session); later, a slower "
+    "hour (sac 67-71 env-steps/s): 0.422, 0.442, 0.443 x, the kernel-only bound 0.440, 0.460, "
+    "0.462 x: the target sits at the bound, the code at 0.96 x of it",
     "td3-halfcheetah": "missed where the float32 products run on oneDNN, as above: popsan-td3 "
     "measured 0.617, 0.615, 0.614 x td3 on the Zen 5 EPYC (td3 1.15 x its speed with MKL, "
-    "popsan-td3 1.13 x), 0.642, 0.614 x with SNN_BENCH_GEMM=mkl in the same session",
+    "popsan-td3 1.13 x), 0.642, 0.614 x with SNN_BENCH_GEMM=mkl in the same session; later "
+    "0.642, 0.597, 0.613 x, the kernel-only bound 0.674, 0.626, 0.642 x (the code at 0.95 x of "
+    "it)",
 }
 """Targets by case on CPUs where :func:`snn_bench.agents.cpu_gemm.onednn_chosen`, marked as
 expected to fail, not strictly."""
@@ -72,6 +77,55 @@ def _best_seconds(blocks: int, *fns: Callable[[], object]) -> list[float]:
             fn()
             best[i] = min(best[i], time.perf_counter() - start)
     return best
+
+
+class _InPlaceTimes:
+    """Seconds PopSAN's fused batches take in training (``actor``: :func:`fused_batch.pre_tanh`
+    and its node's backward) and, of those, its kernels (``kernels``: the receptive fields, spike
+    groups and products, LIF loops, weight gradients, dense input gradients and the encoder's
+    gradient), summed while installed (``monkeypatch``; restored after the test)."""
+
+    KERNELS = (
+        "_gauss_activations",
+        "_regular_groups",
+        "regular_spikes",
+        "_spike_product_nb",
+        "_lif_forward_nb",
+        "_spike_groups",
+        "_lif_backward",
+        "_spike_weight_grad",
+        "_time_weighted_grad",
+        "_gauss_backward",
+    )
+
+    def __init__(self, monkeypatch) -> None:
+        self.actor = self.kernels = 0.0
+        for name in self.KERNELS:
+            monkeypatch.setattr(kernels, name, self._timed("kernels", getattr(kernels, name)))
+        monkeypatch.setattr(
+            fused_batch, "_input_grad", self._timed("kernels", fused_batch._input_grad)
+        )
+        monkeypatch.setattr(fused_batch, "pre_tanh", self._timed("actor", fused_batch.pre_tanh))
+        backward = fused_batch._Whole.backward
+        monkeypatch.setattr(
+            fused_batch._Whole, "backward", staticmethod(self._timed("actor", backward))
+        )
+
+    def _timed(self, bucket: str, fn: Callable) -> Callable:
+        def timed(*args, **kwargs):
+            start = time.perf_counter()
+            try:
+                return fn(*args, **kwargs)
+            finally:
+                setattr(self, bucket, getattr(self, bucket) + time.perf_counter() - start)
+
+        return timed
+
+    def during(self, fn: Callable[[], None]) -> tuple[float, float]:
+        """``(actor, kernels)`` seconds of one call of ``fn``."""
+        self.actor = self.kernels = 0.0
+        fn()
+        return self.actor, self.kernels
 
 
 class _Training:
@@ -124,10 +178,13 @@ def training(request) -> tuple[str, dict[str, _Training]]:
 
 
 @pytest.mark.benchmark(group="training-tax-fp32")
-def test_training_popsan_fp32(benchmark, training, request):
+def test_training_popsan_fp32(benchmark, training, request, monkeypatch):
     """SB3 training in fp32, the spiking agent against its DNN baseline, env-steps/s:
     ``popsan-sac`` on the hexapod >= 0.45 x ``sac``, ``popsan-td3`` on HalfCheetah >= 0.65 x
-    ``td3``."""
+    ``td3``. Also the kernel-only bound (``kernel_bound_ratio``): the ratio the spiking agent's
+    fastest block would reach if PopSAN's fused batches took only their kernels' time, measured
+    in place (:class:`_InPlaceTimes`): everything else PopSAN does per step (Python, torch's
+    small operations, the allocator) taken away."""
     case, runs = training
     known = MISSED_WITH_ONEDNN if cpu_gemm.onednn_chosen() else STRADDLED
     if case in known and not benchmark.disabled:
@@ -136,7 +193,16 @@ def test_training_popsan_fp32(benchmark, training, request):
     benchmark.pedantic(runs["spiking"].block, rounds=1)
     blocks = 1 if benchmark.disabled else 6
     steps = runs["dnn"].steps
-    dnn, spk = _best_seconds(blocks, runs["dnn"].block, runs["spiking"].block)
+    times, spiking = _InPlaceTimes(monkeypatch), []
+
+    def spiking_block() -> None:
+        start = time.perf_counter()
+        actor_s, kernels_s = times.during(runs["spiking"].block)
+        spiking.append((time.perf_counter() - start, actor_s, kernels_s))
+
+    dnn = _best_seconds(blocks, runs["dnn"].block, spiking_block)[0]
+    spk, actor_s, kernels_s = min(spiking)
+    assert 0 < kernels_s < actor_s < spk  # the fused batches ran, their kernels inside them
     dnn_step, actor = _best_seconds(
         blocks * 5, runs["dnn"].gradient_step, runs["spiking"].actor_step()
     )
@@ -147,6 +213,8 @@ def test_training_popsan_fp32(benchmark, training, request):
         "ratio": ratio,
         "dnn_step_ms": dnn_step * 1e3,
         "actor_ms": actor * 1e3,
+        "kernel_share": kernels_s / actor_s,
+        "kernel_bound_ratio": dnn / (spk - (actor_s - kernels_s)),
         "target_ratio": target,
     }
     benchmark.extra_info.update(values)
