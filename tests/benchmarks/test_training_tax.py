@@ -53,13 +53,13 @@ MISSED_WITH_ONEDNN = {
     "kernels do not; on the AMD EPYC Zen 5 popsan-sac measured 0.392, 0.391, 0.431 x sac (sac "
     "69-118 env-steps/s, 1.5 x its speed with MKL; popsan-sac 1.3 x), 0.456, 0.453 x with "
     "SNN_BENCH_GEMM=mkl in the same session (2026-12-25, eleventh session); later, a slower "
-    "hour (sac 67-71 env-steps/s): 0.422, 0.442, 0.443 x, the kernel-only bound 0.440, 0.460, "
-    "0.462 x: the target sits at the bound, the code at 0.96 x of it",
+    "hour (sac 69-77 env-steps/s): 0.422, 0.431, 0.420 x, the kernel-only bound 0.441, 0.448, "
+    "0.436 x: the target lies above the bound of these kernels, the code at 0.96 x of it",
     "td3-halfcheetah": "missed where the float32 products run on oneDNN, as above: popsan-td3 "
     "measured 0.617, 0.615, 0.614 x td3 on the Zen 5 EPYC (td3 1.15 x its speed with MKL, "
     "popsan-td3 1.13 x), 0.642, 0.614 x with SNN_BENCH_GEMM=mkl in the same session; later "
-    "0.642, 0.597, 0.613 x, the kernel-only bound 0.674, 0.626, 0.642 x (the code at 0.95 x of "
-    "it)",
+    "0.620, 0.626, 0.597 x, the kernel-only bound 0.654, 0.661, 0.629 x: the target at the "
+    "bound, the code at 0.95 x of it",
 }
 """Targets by case on CPUs where :func:`snn_bench.agents.cpu_gemm.onednn_chosen`, marked as
 expected to fail, not strictly."""
@@ -100,6 +100,7 @@ class _InPlaceTimes:
 
     def __init__(self, monkeypatch) -> None:
         self.actor = self.kernels = 0.0
+        self._inside = False
         for name in self.KERNELS:
             monkeypatch.setattr(kernels, name, self._timed("kernels", getattr(kernels, name)))
         monkeypatch.setattr(
@@ -112,12 +113,20 @@ class _InPlaceTimes:
         )
 
     def _timed(self, bucket: str, fn: Callable) -> Callable:
+        """``fn``, its time added to ``bucket``; a kernel's only inside a fused batch's call
+        (the module path, e.g. a batch-1 rollout's encoder, is not PopSAN's batch work)."""
+
         def timed(*args, **kwargs):
             start = time.perf_counter()
+            outer = bucket == "actor" and not self._inside
+            self._inside |= outer
             try:
                 return fn(*args, **kwargs)
             finally:
-                setattr(self, bucket, getattr(self, bucket) + time.perf_counter() - start)
+                if outer or (bucket == "kernels" and self._inside):
+                    setattr(self, bucket, getattr(self, bucket) + time.perf_counter() - start)
+                if outer:
+                    self._inside = False
 
         return timed
 
