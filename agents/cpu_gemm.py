@@ -60,6 +60,13 @@ def _cpu_vendor() -> str:
     return ""
 
 
+def amd_with_avx512() -> bool:
+    """Whether this is an AMD CPU (``/proc/cpuinfo``) whose capability PyTorch reports as
+    AVX-512: where MKL runs below the core's instructions (module docstring)."""
+    avx512 = torch.backends.cpu.get_cpu_capability().startswith("AVX512")
+    return avx512 and _cpu_vendor() == "AuthenticAMD"
+
+
 @functools.cache
 def onednn_chosen() -> bool:
     """Whether large float32 CPU products go to oneDNN (module docstring): :data:`GEMM_ENV`
@@ -75,10 +82,8 @@ def onednn_chosen() -> bool:
         raise ValueError(f"{GEMM_ENV}={choice!r}: expected one of {GEMM_CHOICES}")
     if choice == "mkl":
         return False
-    if choice == "auto":
-        avx512 = torch.backends.cpu.get_cpu_capability().startswith("AVX512")
-        if not (avx512 and _cpu_vendor() == "AuthenticAMD"):
-            return False
+    if choice == "auto" and not amd_with_avx512():
+        return False
     available = _onednn_works()
     if choice == "onednn" and not available:
         raise ValueError(

@@ -32,7 +32,6 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from itertools import pairwise
-from pathlib import Path
 
 import gymnasium as gym
 import pytest
@@ -54,7 +53,8 @@ TD3_MISSED_ON_AMD_AVX512 = (
     "since the eleventh session) 0.463, 0.480 x, the MLP's products at 2.2 x MKL's rate; 0.524 x "
     "in the same session with SNN_BENCH_GEMM=mkl"
 )
-"""Why the absolute TD3 target is expected to miss on :func:`_amd_with_avx512` CPUs."""
+"""Why the absolute TD3 target is expected to miss on
+:func:`snn_bench.agents.cpu_gemm.amd_with_avx512` CPUs."""
 TWIN_MISSED_WITH_ONEDNN = (
     "straddles where the float32 products run on oneDNN (snn_bench.agents.cpu_gemm: an AMD CPU "
     "with AVX-512): the twin's dense products then run at 2.2 x MKL's rate and PopSAN's spike "
@@ -63,16 +63,6 @@ TWIN_MISSED_WITH_ONEDNN = (
     "(2026-12-25, eleventh session)"
 )
 """Why the twin target may miss where :func:`snn_bench.agents.cpu_gemm.onednn_chosen`."""
-
-
-def _amd_with_avx512() -> bool:
-    """Whether this is an AMD CPU with AVX-512 (``/proc/cpuinfo``; False where it cannot be
-    read): there MKL's float32 GEMMs run at their AVX2 rate."""
-    try:
-        info = Path("/proc/cpuinfo").read_text()
-    except OSError:
-        return False
-    return "AuthenticAMD" in info and " avx512f" in info
 
 
 pytestmark = pytest.mark.usefixtures("one_thread")
@@ -291,6 +281,6 @@ def test_td3_popsan_actor_training(benchmark, td3):
     assert over_twin >= TWIN_TARGET, (
         f"TD3 with PopSAN trains at {over_twin:.2f} x the dense twin's steps/s"
     )
-    if ratio < TD3_TARGET and _amd_with_avx512():
+    if ratio < TD3_TARGET and cpu_gemm.amd_with_avx512():
         pytest.xfail(f"{ratio:.3f} x the MLP; {TD3_MISSED_ON_AMD_AVX512}")
     assert ratio >= TD3_TARGET, f"TD3 with PopSAN trains at {ratio:.2f} x the MLP's steps/s"
